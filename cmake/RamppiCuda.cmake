@@ -1,0 +1,16 @@
+# The CUDA backend (framework/cuda/): a separate shared library loaded at run time.
+# RAMPPI_CUDA=AUTO builds it when a CUDA toolkit with NVRTC is found.
+if(RAMPPI_CUDA STREQUAL "OFF")
+  return()
+endif()
+find_package(CUDAToolkit QUIET)
+if(NOT CUDAToolkit_FOUND OR NOT TARGET CUDA::nvrtc)
+  if(RAMPPI_CUDA STREQUAL "ON")
+    message(FATAL_ERROR "RAMPPI_CUDA=ON but no CUDA toolkit with NVRTC was found")
+  endif()
+  message(STATUS "ramppi: CUDA toolkit not found, building the CPU backend only")
+  return()
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/framework/cuda/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/framework/cuda ${PROJECT_BINARY_DIR}/framework/cuda)
+endif()

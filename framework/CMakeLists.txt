@@ -1,0 +1,39 @@
+# ramppi::sdk — header-only plugin SDK (what plugins, in tree or out, compile against).
+add_library(ramppi_sdk INTERFACE)
+add_library(ramppi::sdk ALIAS ramppi_sdk)
+set_target_properties(ramppi_sdk PROPERTIES EXPORT_NAME sdk)
+target_include_directories(ramppi_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(ramppi_sdk INTERFACE cxx_std_17)
+
+# ramppi::framework — config, plugin host, pipeline, CPU backend, simulator. Links no plugin.
+file(GLOB framework_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(ramppi_framework SHARED ${framework_sources})
+add_library(ramppi::framework ALIAS ramppi_framework)
+set_target_properties(ramppi_framework PROPERTIES EXPORT_NAME framework OUTPUT_NAME ramppi
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(ramppi_framework PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ramppi_framework
+  PUBLIC ramppi_sdk Threads::Threads
+  PRIVATE Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP Boost::headers ${CMAKE_DL_LIBS})
+target_compile_definitions(ramppi_framework PRIVATE
+  BOOST_DLL_USE_STD_FS
+  RAMPPI_BUILD_PLUGIN_DIR="${RAMPPI_BUILD_PLUGIN_DIR}"
+  RAMPPI_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${RAMPPI_INSTALL_PLUGIN_DIR}"
+  RAMPPI_BUILD_BACKEND_DIR="${PROJECT_BINARY_DIR}/framework"
+  RAMPPI_INSTALL_BACKEND_DIR="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}"
+  RAMPPI_VERSION="${PROJECT_VERSION}")
+target_compile_options(ramppi_framework PRIVATE -Wall -Wextra)
+
+# The `ramppi` command line tool.
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(ramppi_cli ${cli_sources})
+set_target_properties(ramppi_cli PROPERTIES OUTPUT_NAME ramppi RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(ramppi_cli PRIVATE ramppi_framework fmt::fmt)
+target_include_directories(ramppi_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_compile_options(ramppi_cli PRIVATE -Wall -Wextra)
+target_compile_definitions(ramppi_cli PRIVATE RAMPPI_CLI_VERSION="${PROJECT_VERSION}")

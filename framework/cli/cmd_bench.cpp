@@ -1,0 +1,54 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+
+#include "commands.hpp"
+#include "ramppi/controller.hpp"
+#include "ramppi/simulator.hpp"
+
+namespace ramppi::cli {
+
+int cmd_bench(const BenchOptions& o) {
+  ControllerConfig cc = load_controller_config(o.config);
+  if (!o.backend.empty()) cc.settings.backend = o.backend;
+  if (o.samples > 0) cc.settings.samples = o.samples;
+  if (o.rollouts >= 0) {
+    cc.settings.rollouts = o.rollouts;
+    cc.risk.enabled = o.rollouts > 0 && cc.risk_metric.params_size() > 0 && cc.disturbance.noise.params_size() > 0;
+  }
+  SimulationConfig sc = load_simulation_config(o.config, cc);
+  const auto t_build = std::chrono::steady_clock::now();
+  Controller c(std::move(cc));
+  const double setup_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_build).count();
+  std::vector<float> x = sc.plant.initial_state;
+  std::vector<double> ms;
+  for (int i = 0; i < o.warmup + o.iterations; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<float> u = c.compute(x);
+    const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (i >= o.warmup) ms.push_back(dt);
+  }
+  std::sort(ms.begin(), ms.end());
+  auto q = [&](double f) { return ms[std::min(ms.size() - 1, static_cast<size_t>(f * (ms.size() - 1) + 0.5))]; };
+  const auto& s = c.config().settings;
+  const int N = c.config().risk.enabled ? s.rollouts : 0;
+  fmt::print("{}: backend {}, M {} x N {} x K {} ({} trajectories), {} iterations after {} warm-up\n",
+             o.config, c.backend().name(), s.samples, N, s.horizon,
+             static_cast<long long>(s.samples) * std::max(1, N), ms.size(), o.warmup);
+  fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
+             q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
+  fmt::print("  setup (plugins loaded, backend built) {:.1f} ms\n", setup_ms);
+  if (!o.json.empty())
+    std::ofstream(o.json) << fmt::format(
+        "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "
+        "\"median_ms\": {:.5f}, \"p10_ms\": {:.5f}, \"p90_ms\": {:.5f}, \"setup_ms\": {:.2f}, "
+        "\"iterations\": {}}}\n",
+        o.config, c.backend().name(), s.samples, N, s.horizon, q(0.5), q(0.1), q(0.9), setup_ms,
+        ms.size());
+  return 0;
+}
+
+}  // namespace ramppi::cli

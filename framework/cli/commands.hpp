@@ -1,0 +1,24 @@
+// The `ramppi` subcommands; each returns the process exit code.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace ramppi::cli {
+
+int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& only);
+int cmd_validate(const std::string& config);
+struct RunOptions {
+  std::string config, out, backend;
+  bool quiet = false;
+  double duration_s = 0;
+  int laps = -1;
+};
+int cmd_run(const RunOptions& o);
+struct BenchOptions {
+  std::string config, backend, json;
+  int iterations = 200, warmup = 20;
+  int samples = 0, rollouts = -1;
+};
+int cmd_bench(const BenchOptions& o);
+
+}  // namespace ramppi::cli

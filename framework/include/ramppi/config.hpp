@@ -1,0 +1,85 @@
+// A controller as a config file describes it: settings, and the plugins with their values.
+//
+// The TOML layout (docs/config.md has every key with its unit, range and default):
+//   plugin_path = ["..."]            # extra plugin folders, relative to the config file
+//   [controller]  samples (M), rollouts (N), horizon (K), dt_s, lambda, gamma, eta, seed,
+//                 control_std | control_cov, u_min, u_max, u_init, shift, backend, threads
+//   [controller.risk]  plugin, bound (C_u), penalty (A), variance_scale (B), <plugin keys>
+//   [dynamics]         plugin, <plugin keys>
+//   [[cost]]           plugin, weight, <plugin keys>     running cost q = sum weight * cost
+//   [[terminal_cost]]  plugin, weight, <plugin keys>     phi
+//   [[risk_cost]]      plugin, weight, <plugin keys>     l (default: the [[cost]] list, as in
+//                                                        the paper, l = q)
+//   [disturbance]      plugin, scale (g), <plugin keys>  w_k of the risk rollouts
+//   [world]            track, obstacles, [world.random_obstacles]
+//   [plant], [run]     the closed-loop simulation (simulator.hpp)
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "plugin_host.hpp"
+#include "world_data.hpp"
+
+namespace ramppi {
+
+// Algorithm 1's parameters; each field's comment: meaning, unit, range, default's origin.
+struct ControllerSettings {
+  std::string backend = "cpu";  // "cpu" or "cuda"
+  int threads = 0;              // CPU worker threads; 0 = all hardware threads
+  int samples = 1024;           // M, sampled control sequences, >= 1 (paper: 1024)
+  int rollouts = 0;             // N, disturbed rollouts per sample, >= 0; 0 = plain MPPI
+  int horizon = 30;             // K, steps, >= 1 (paper: 30)
+  float dt_s = 0.02f;           // DT, controller step, s, > 0 (paper: 0.02)
+  float lambda = 0.35f;         // inverse temperature of the weights, > 0 (paper: 0.35)
+  float gamma = 0.0f;           // control-cost weight, in [0, lambda]
+  float eta = 0.2f;             // fraction of zero-mean samples, in [0, 1) (paper: 0.2)
+  unsigned long long seed = 1;  // seed of every random number of the controller
+  bool shift = true;            // warm start: shift the mean sequence one step after use
+  std::vector<float> control_cov;  // Sigma_eps, nu x nu row-major, symmetric positive definite
+  std::vector<float> u_min, u_max;  // control limits, nu each, u_min < u_max
+  std::vector<float> u_init;        // initial mean control, nu (default 0, clamped)
+};
+
+// The risk stage (Algorithm 1 lines 16-21).
+struct RiskSettings {
+  bool enabled = false;       // a risk plugin is named and rollouts > 0
+  float bound = 0.5f;         // C_u: the penalty applies when rho_m > C_u
+  float penalty = 10.0f;      // A >= 0 (paper: 10)
+  float variance_scale = 1.f; // B >= 0: L_a = B (L - mean L) + mean L, the paper's (16)
+};
+
+struct CostTerm {
+  PluginInstance plugin;
+  float weight = 1.f;
+};
+
+struct DisturbanceSettings {
+  PluginInstance noise;       // w_k
+  std::vector<float> scale;   // g, per state component (the authors: DT)
+};
+
+struct ControllerConfig {
+  std::filesystem::path source;  // the config file, or "<text>"
+  std::shared_ptr<PluginHost> host;
+  ControllerSettings settings;
+  RiskSettings risk;
+  PluginInstance dynamics;
+  std::vector<CostTerm> running, terminal, risk_costs;
+  PluginInstance risk_metric;    // valid when risk.enabled
+  DisturbanceSettings disturbance;
+  std::shared_ptr<WorldData> world;
+
+  int state_dim() const { return dynamics.descriptor().dynamics->state_dim; }
+  int control_dim() const { return dynamics.descriptor().dynamics->control_dim; }
+};
+
+// Reads and validates a whole config file; throws ConfigError or PluginError with a message
+// that names file:line:column and says what to do.
+ControllerConfig load_controller_config(const std::filesystem::path& file);
+ControllerConfig parse_controller_config(std::string_view toml_text,
+                                         const std::string& source_name = "<text>",
+                                         const std::filesystem::path& base_dir = ".");
+
+}  // namespace ramppi

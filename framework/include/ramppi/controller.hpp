@@ -1,0 +1,76 @@
+// The controller: MPPI / RA-MPPI (Algorithm 1) assembled from a config.
+//
+//   auto c = ramppi::Controller::from_file("configs/ra_mppi_bicycle.toml");
+//   std::vector<float> u = c.compute(x);   // control to apply now; the horizon advances
+//   const auto& d = c.diagnostics();       // last iteration's S, rho, weights, mean sequence
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "config.hpp"
+
+namespace ramppi {
+
+// What one iteration leaves behind, for plots, tests and debugging.
+struct Diagnostics {
+  std::vector<float> mean_sequence;  // V+ before the shift, [K][nu]
+  std::vector<float> cost;           // S_m, the paper's (4)
+  std::vector<float> risk;           // rho_m (0 when the risk stage is off)
+  std::vector<float> total_cost;     // S~_m = S_m + A rho_m [rho_m > C_u], the paper's (17)
+  std::vector<float> weights;        // normalised omega~_m, sum 1
+  float min_cost = 0;                // beta~
+  int penalised = 0;                 // samples with rho_m > C_u
+  bool degenerate = false;           // no finite cost: V was kept, control held
+};
+
+// A pipeline implementation (CPU threads, CUDA). Owns the mean sequence V.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual void reset(std::span<const float> mean_sequence) = 0;
+  // One iteration from state x0: writes v0+ into u0 and shifts V (warm start) if configured.
+  virtual void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) = 0;
+  // Copies the last iteration's diagnostics (may cost a device-to-host transfer).
+  virtual void diagnostics(Diagnostics& out) = 0;
+  virtual std::string name() const = 0;
+};
+
+std::unique_ptr<Backend> make_cpu_backend(const ControllerConfig& config);
+// Loads the CUDA backend module at run time; throws BackendError when there is no GPU,
+// driver or toolkit, with a message saying which.
+std::unique_ptr<Backend> make_cuda_backend(const ControllerConfig& config);
+
+class Controller {
+ public:
+  static Controller from_file(const std::filesystem::path& file);
+  static Controller from_toml(std::string_view text, const std::string& source_name = "<text>");
+  explicit Controller(ControllerConfig config);
+  Controller(Controller&&) noexcept;
+  Controller& operator=(Controller&&) noexcept;
+  ~Controller();
+
+  // Runs one iteration at state x (state_dim values) and returns the control to apply.
+  // Throws std::invalid_argument for a wrong size or a non-finite state.
+  std::vector<float> compute(std::span<const float> x);
+  // Back to the initial mean sequence and iteration 0 (same random numbers as a fresh start).
+  void reset();
+
+  const Diagnostics& diagnostics();  // of the last compute()
+  const ControllerConfig& config() const { return *config_; }
+  int state_dim() const { return config_->state_dim(); }
+  int control_dim() const { return config_->control_dim(); }
+  unsigned iteration() const { return iteration_; }
+  const Backend& backend() const { return *backend_; }
+
+ private:
+  std::unique_ptr<ControllerConfig> config_;  // stable address: the backend refers to it
+  std::unique_ptr<Backend> backend_;
+  unsigned iteration_ = 0;
+  Diagnostics diag_;
+  bool diag_fresh_ = false;
+};
+
+}  // namespace ramppi

@@ -1,0 +1,41 @@
+// ramppi SDK: host/device portability layer.
+//
+// Everything under ramppi/sdk/ that plugin math uses compiles three ways: by the host
+// compiler (CPU backend), by nvcc (a compile check in CI), and by NVRTC (the CUDA backend
+// fuses plugin source at run time). So: no Eigen, no std containers, no virtual calls, no
+// #include of host-only headers when __CUDACC_RTC__ is defined; plain floats and ints.
+#pragma once
+
+#if defined(__CUDACC__) || defined(__CUDACC_RTC__)
+#define RAMPPI_HD __host__ __device__
+#define RAMPPI_DEVICE_COMPILE 1
+#else
+#define RAMPPI_HD
+#endif
+
+#if !defined(__CUDACC_RTC__)
+#include <math.h>
+#include <stddef.h>
+#endif
+
+namespace ramppi {
+
+// Compile-time capacities for per-thread scratch arrays in device code.
+constexpr int kMaxStateDim = 16;
+constexpr int kMaxControlDim = 8;
+
+RAMPPI_HD inline float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
+
+constexpr float kPi = 3.14159265358979323846f;
+
+}  // namespace ramppi
+
+// Wraps plugin math so that it is compiled here *and* kept as source text for the CUDA
+// backend's run-time compiler. The text is stringified before macro expansion, so macros
+// such as RAMPPI_HD inside it reach NVRTC unexpanded and are defined there by the SDK
+// prelude. No preprocessor directives are allowed inside (they cannot be stringified).
+#define RAMPPI_DEVICE_CODE(Name, ...)            \
+  __VA_ARGS__                                    \
+  namespace ramppi_source {                      \
+  inline const char* Name##_source() { return #__VA_ARGS__; } \
+  }

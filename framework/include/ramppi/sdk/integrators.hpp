@@ -1,0 +1,43 @@
+// ramppi SDK: fixed-step integrators for dynamics plugins, host and device.
+//
+// A plugin with continuous-time dynamics dx/dt = f(x, u) writes f once and calls
+//   ramppi::integrate<kStateDim>(method, substeps, dt, x, u, x_next, deriv)
+// where deriv(x, u, dxdt) evaluates f. Each of the `substeps` sub-steps has length
+// dt / substeps. Methods: Euler (1 evaluation), midpoint (2), classic RK4 (4).
+#pragma once
+#include "hd.hpp"
+
+namespace ramppi {
+
+enum Integrator : int { kEuler = 0, kMidpoint = 1, kRk4 = 2 };
+#define RAMPPI_INTEGRATOR_CHOICES "euler,midpoint,rk4"
+
+template <int N, class Deriv>
+RAMPPI_HD inline void integrate(int method, int substeps, float dt, const float* x,
+                                const float* u, float* x_next, const Deriv& deriv) {
+  float s[N], k1[N], k2[N], k3[N], k4[N], tmp[N];
+  for (int i = 0; i < N; ++i) s[i] = x[i];
+  const int n = substeps < 1 ? 1 : substeps;
+  const float h = dt / n;
+  for (int sub = 0; sub < n; ++sub) {
+    deriv(s, u, k1);
+    if (method == kEuler) {
+      for (int i = 0; i < N; ++i) s[i] += h * k1[i];
+    } else if (method == kMidpoint) {
+      for (int i = 0; i < N; ++i) tmp[i] = s[i] + 0.5f * h * k1[i];
+      deriv(tmp, u, k2);
+      for (int i = 0; i < N; ++i) s[i] += h * k2[i];
+    } else {
+      for (int i = 0; i < N; ++i) tmp[i] = s[i] + 0.5f * h * k1[i];
+      deriv(tmp, u, k2);
+      for (int i = 0; i < N; ++i) tmp[i] = s[i] + 0.5f * h * k2[i];
+      deriv(tmp, u, k3);
+      for (int i = 0; i < N; ++i) tmp[i] = s[i] + h * k3[i];
+      deriv(tmp, u, k4);
+      for (int i = 0; i < N; ++i) s[i] += (h / 6.f) * (k1[i] + 2.f * k2[i] + 2.f * k3[i] + k4[i]);
+    }
+  }
+  for (int i = 0; i < N; ++i) x_next[i] = s[i];
+}
+
+}  // namespace ramppi

@@ -1,0 +1,32 @@
+// ramppi SDK: the disturbance (noise) plugin contract.
+//
+// A noise plugin's math struct (inside RAMPPI_DEVICE_CODE, at global scope) has:
+//   struct Params { ... };
+//   RAMPPI_HD static void sample(const Params&, ramppi::RngStream& rng, int dim, float* w);
+// It draws one disturbance vector w_k (dim = the state dimension) from `rng`, whose
+// counter is already positioned at (iteration, sample, rollout, step). The framework
+// scales it per state by g (the config's `scale`) in the default disturbed step.
+// Register with RAMPPI_NOISE_PLUGIN(Math, "name", "doc").
+#pragma once
+#include "params.hpp"
+#include "philox.hpp"
+
+namespace ramppi::detail {
+template <class M>
+void noise_sample(const void* params, int dim, int count, unsigned long long seed,
+                  unsigned int purpose, unsigned int iteration, unsigned int sample,
+                  unsigned int rollout0, unsigned int step, float* w) {
+  const auto& p = *static_cast<const typename M::Params*>(params);
+  for (int i = 0; i < count; ++i) {
+    RngStream rng(seed, purpose, iteration, sample, rollout0 + static_cast<unsigned>(i), step);
+    M::sample(p, rng, dim, w + i * dim);
+  }
+}
+}  // namespace ramppi::detail
+
+#define RAMPPI_NOISE_PLUGIN(Math, NAME, DOC)                                             \
+  static const ::ramppi::NoiseOps ramppi_noise_ops_ = {&::ramppi::detail::noise_sample<Math>}; \
+  RAMPPI_EXPORT const ::ramppi::PluginDescriptor ramppi_plugin_descriptor;               \
+  const ::ramppi::PluginDescriptor ramppi_plugin_descriptor = {                          \
+      RAMPPI_DESCRIPTOR_HEAD(Math, ::ramppi::PluginKind::Noise, NAME, DOC), nullptr,      \
+      nullptr, &ramppi_noise_ops_, nullptr}

@@ -1,0 +1,110 @@
+// ramppi SDK: declaring a plugin's parameters.
+//
+//   struct Params { float alpha = 0.5f; int n = 3; float xyr[192]; int n_xyr = 0; };
+//   RAMPPI_PARAMS(MyPlugin,
+//     RAMPPI_PARAM(alpha, "1", "confidence level", ramppi::open(0, 1)),
+//     RAMPPI_PARAM_LIST(xyr, n_xyr, 3, "m", "circles as [x, y, r] rows", ramppi::any()));
+//
+// Defaults are the in-class initialisers of Params; the table only adds what a config
+// loader and `ramppi plugins` need: key, type, unit, doc, range.
+#pragma once
+#include <stddef.h>
+
+#include <new>
+#include <type_traits>
+
+#include "plugin_abi.hpp"
+
+namespace ramppi {
+
+constexpr ParamRange any() { return ParamRange{0, 0, 0, 0, 0, 0}; }
+constexpr ParamRange open(double lo, double hi) { return ParamRange{lo, hi, 1, 1, 1, 1}; }
+constexpr ParamRange closed(double lo, double hi) { return ParamRange{lo, hi, 1, 1, 0, 0}; }
+constexpr ParamRange at_least(double lo) { return ParamRange{lo, 0, 1, 0, 0, 0}; }
+constexpr ParamRange greater_than(double lo) { return ParamRange{lo, 0, 1, 0, 1, 0}; }
+
+template <class Field>
+constexpr ParamType param_type_of() {
+  if constexpr (std::is_same_v<Field, float>) return ParamType::Float;
+  else if constexpr (std::is_same_v<Field, int>) return ParamType::Int;
+  else if constexpr (std::is_same_v<Field, bool>) return ParamType::Bool;
+  else static_assert(sizeof(Field) == 0, "a parameter field must be float, int or bool");
+  return ParamType::Float;
+}
+
+// Per-plugin hook for checks across fields; specialise Validator<Math>::check.
+template <class Math>
+struct Validator {
+  static const char* check(const typename Math::Params&, const ValidateContext&) {
+    return nullptr;
+  }
+};
+
+namespace detail {
+template <class Math>
+void init_params(void* p) {
+  new (p) typename Math::Params{};
+}
+template <class Math>
+const char* validate_params(const void* p, const ValidateContext* ctx) {
+  return Validator<Math>::check(*static_cast<const typename Math::Params*>(p), *ctx);
+}
+template <class Math>
+struct ParamTable;  // defined by RAMPPI_PARAMS
+}  // namespace detail
+
+}  // namespace ramppi
+
+// The table's first entry is a sentinel, so a plugin without parameters is RAMPPI_PARAMS(T).
+#define RAMPPI_PARAMS(Math, ...)                                                    \
+  namespace ramppi::detail {                                                        \
+  template <>                                                                       \
+  struct ParamTable<Math> {                                                         \
+    using P = Math::Params;                                                         \
+    static_assert(std::is_standard_layout_v<P> && std::is_trivially_copyable_v<P>,  \
+                  "Params must be plain data: it is copied byte for byte to the GPU"); \
+    static inline const ::ramppi::ParamSpec specs[] = {::ramppi::ParamSpec{}, __VA_ARGS__}; \
+    static constexpr int count = sizeof(specs) / sizeof(specs[0]) - 1;              \
+  };                                                                                \
+  }
+
+#define RAMPPI_PARAM(field, unit, doc, range)                                           \
+  ::ramppi::ParamSpec {                                                                 \
+    #field, ::ramppi::param_type_of<decltype(P::field)>(), offsetof(P, field), 0, 0, 0, \
+        nullptr, unit, doc, range                                                       \
+  }
+
+// An int field holding the index of one of `choices` ("euler,midpoint,rk4").
+#define RAMPPI_PARAM_ENUM(field, choices, doc)                                         \
+  ::ramppi::ParamSpec {                                                                \
+    #field, ::ramppi::ParamType::Enum, offsetof(P, field), 0, 0, 0, choices, "", doc,  \
+        ::ramppi::any()                                                                \
+  }
+
+// A float array field with an int count field; `row` > 0 allows nested rows of that length.
+#define RAMPPI_PARAM_LIST(field, count_field, row, unit, doc, range)                   \
+  ::ramppi::ParamSpec {                                                                \
+    #field, ::ramppi::ParamType::FloatList, offsetof(P, field),                        \
+        sizeof(P::field) / sizeof(float), offsetof(P, count_field), row, nullptr, unit, \
+        doc, range                                                                     \
+  }
+
+// Cross-field validation: RAMPPI_VALIDATE(Math, p, ctx) { ...; return nullptr; }
+#define RAMPPI_VALIDATE(Math, p, ctx)                       \
+  template <>                                               \
+  inline const char* ::ramppi::Validator<Math>::check(      \
+      const Math::Params& p, [[maybe_unused]] const ::ramppi::ValidateContext& ctx)
+
+// Shared by the kind-specific registration macros.
+#define RAMPPI_DESCRIPTOR_HEAD(Math, KIND, NAME, DOC)                                    \
+  ::ramppi::kPluginMagic, ::ramppi::kPluginAbiVersion, KIND, NAME, DOC, "1.0",          \
+      ::ramppi::detail::ParamTable<Math>::specs + 1,                                     \
+      ::ramppi::detail::ParamTable<Math>::count, sizeof(Math::Params),                  \
+      alignof(Math::Params), &::ramppi::detail::init_params<Math>,                       \
+      &::ramppi::detail::validate_params<Math>, ::ramppi_source::Math##_source(), #Math
+
+#if defined(_WIN32)
+#define RAMPPI_EXPORT extern "C" __declspec(dllexport)
+#else
+#define RAMPPI_EXPORT extern "C" __attribute__((visibility("default")))
+#endif

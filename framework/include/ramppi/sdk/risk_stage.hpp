@@ -1,0 +1,19 @@
+// ramppi SDK: the framework's part of the risk stage, shared by the CPU and GPU backends.
+#pragma once
+#include "hd.hpp"
+
+namespace ramppi {
+
+// The paper's (16): L_a = B (L - mean) + mean (with the mean, not the paper's sum: its (17)
+// omits the 1/N; see docs/paper-notes.md).
+RAMPPI_HD inline float variance_scaled(float L, float mean, float B) { return B * (L - mean) + mean; }
+
+// The paper's (14)-(15), (17): S~ = S + A rho when rho > C_u, else S.
+RAMPPI_HD inline float penalised_cost(float S, float rho, float bound, float penalty) {
+  return rho > bound ? S + penalty * rho : S;
+}
+
+// Non-finite costs (a diverged rollout) get zero weight: they count as +infinity.
+RAMPPI_HD inline float finite_or_inf(float S) { return (S - S == 0.f) ? S : __builtin_huge_valf(); }
+
+}  // namespace ramppi

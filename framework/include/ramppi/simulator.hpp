@@ -1,0 +1,95 @@
+// Closed loop: a controller driving a simulated plant, with scoring.
+//
+// The plant is the disturbed dynamics x' = F_plant(x, u) + g .* w, w from its own noise
+// plugin and seed, stepped every plant dt_s; the controller is called every
+// control_period_s and its control held in between (zero-order hold).
+//
+//   [plant]   dt_s, seed, initial_state, [plant.dynamics] (plugin + keys; default: the
+//             controller's [dynamics]), [plant.disturbance] (plugin, scale, keys; default none)
+//   [run]     duration_s, laps, warmup_laps, control_period_s, goal, goal_radius_m,
+//             stall_timeout_s, stall_min_progress_m, lap_lockout_s, log_every
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controller.hpp"
+
+namespace ramppi {
+
+struct PlantSettings {
+  float dt_s = 0.01f;            // plant integration step, s (the authors: 0.01)
+  unsigned long long seed = 7;   // seed of the plant's disturbance, independent of the controller
+  std::vector<float> initial_state;
+  PluginInstance dynamics;       // F_plant
+  bool disturbed = false;
+  DisturbanceSettings disturbance;
+};
+
+struct RunSettings {
+  float duration_s = 20.f;          // hard stop, s
+  int laps = 0;                     // stop after this many scored laps (needs a track); 0 = off
+  int warmup_laps = 1;              // laps not scored (the paper: the first)
+  float control_period_s = 0.f;     // 0 = the controller's dt_s
+  std::vector<float> goal;          // [x, y]: stop when within goal_radius_m; empty = off
+  float goal_radius_m = 0.1f;
+  float stall_timeout_s = 3.f;      // failure when progress over this window is below...
+  float stall_min_progress_m = 0.05f;
+  float lap_lockout_s = 1.f;        // ignore line crossings this soon after the last (authors)
+  int log_every = 1;                // write every n-th plant step to log.csv
+};
+
+struct SimulationConfig {
+  PlantSettings plant;
+  RunSettings run;
+};
+
+// Reads [plant] and [run] of a controller config file (the controller part is read by
+// load_controller_config). Throws ConfigError.
+SimulationConfig load_simulation_config(const std::filesystem::path& file,
+                                        const ControllerConfig& controller);
+
+struct RunSummary {
+  int laps = 0;                      // scored laps completed
+  std::vector<float> lap_times_s;
+  float lap_time_mean_s = 0, lap_time_std_s = 0;
+  int obstacle_collisions = 0;       // entries into an obstacle
+  int boundary_violations = 0;       // exits from the track
+  float obstacle_time_s = 0, boundary_time_s = 0;  // time spent inside / outside
+  float collisions_per_lap = 0;      // (obstacle entries + boundary exits) / scored laps
+  float collision_time_per_lap_s = 0;
+  bool goal_reached = false;
+  float goal_time_s = 0;
+  bool failed = false;
+  std::string failure;               // why the run ended early
+  float sim_time_s = 0;
+  int iterations = 0;
+  float iteration_ms_median = 0, iteration_ms_p90 = 0;
+  float min_obstacle_clearance_m = 0;  // min over time of (distance to obstacle - radius)
+};
+
+struct StepRecord {
+  float t;
+  std::vector<float> x, u;
+  int in_obstacle, off_track, lap;
+};
+
+class Simulator {
+ public:
+  Simulator(Controller& controller, SimulationConfig config);
+  // Runs to the end; `log` (optional) receives every log_every-th plant step;
+  // `progress` (optional) is called about twice a second of wall time.
+  RunSummary run(const std::function<void(const StepRecord&)>& log = {},
+                 const std::function<void(const RunSummary&)>& progress = {});
+
+ private:
+  Controller& controller_;
+  SimulationConfig config_;
+};
+
+// summary.json text for a run (keys as in RunSummary).
+std::string summary_json(const RunSummary& s, const std::string& config_file);
+
+}  // namespace ramppi

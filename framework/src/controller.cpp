@@ -1,0 +1,61 @@
+#include "ramppi/controller.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ramppi {
+
+Controller Controller::from_file(const std::filesystem::path& file) {
+  return Controller(load_controller_config(file));
+}
+
+Controller Controller::from_toml(std::string_view text, const std::string& source_name) {
+  return Controller(parse_controller_config(text, source_name));
+}
+
+Controller::Controller(ControllerConfig config)
+    : config_(std::make_unique<ControllerConfig>(std::move(config))) {
+  backend_ = config_->settings.backend == "cuda" ? make_cuda_backend(*config_)
+                                                 : make_cpu_backend(*config_);
+}
+
+Controller::Controller(Controller&&) noexcept = default;
+Controller& Controller::operator=(Controller&&) noexcept = default;
+Controller::~Controller() = default;
+
+std::vector<float> Controller::compute(std::span<const float> x) {
+  if (static_cast<int>(x.size()) != state_dim())
+    throw std::invalid_argument(fmt::format("Controller::compute: the state has {} values, the "
+                                            "dynamics plugin '{}' has {} states",
+                                            x.size(), config_->dynamics.name(), state_dim()));
+  for (size_t i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument(
+          fmt::format("Controller::compute: state component {} is {}: pass a finite state", i, x[i]));
+  std::vector<float> u(control_dim());
+  backend_->iterate(x, iteration_++, u);
+  diag_fresh_ = false;
+  return u;
+}
+
+void Controller::reset() {
+  const auto& s = config_->settings;
+  std::vector<float> v(static_cast<size_t>(s.horizon) * control_dim());
+  for (int k = 0; k < s.horizon; ++k)
+    for (int j = 0; j < control_dim(); ++j) v[k * control_dim() + j] = s.u_init[j];
+  backend_->reset(v);
+  iteration_ = 0;
+  diag_fresh_ = false;
+}
+
+const Diagnostics& Controller::diagnostics() {
+  if (!diag_fresh_) {
+    backend_->diagnostics(diag_);
+    diag_fresh_ = true;
+  }
+  return diag_;
+}
+
+}  // namespace ramppi

@@ -1,0 +1,262 @@
+// The CPU backend: Algorithm 1 over worker threads, plugins called on batches.
+//
+// Work split: samples are processed in chunks of kChunk; a chunk rolls its samples out
+// together (one plugin call per step and plugin for the whole chunk), then runs the N
+// disturbed rollouts of each of its samples (one call per step and plugin for all N).
+// Every random number comes from Philox keyed by (seed, purpose, iteration, m, n, k), and
+// every reduction over samples runs serially in sample order, so results are bit-identical
+// for any thread count.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ramppi/controller.hpp"
+#include "ramppi/sdk/philox.hpp"
+#include "ramppi/sdk/risk_samples.hpp"
+#include "ramppi/sdk/risk_stage.hpp"
+#include "thread_pool.hpp"
+
+namespace ramppi {
+namespace {
+
+constexpr int kChunk = 16;
+
+struct Scratch {
+  std::vector<float> x, xn;             // nominal: [kChunk][nx]
+  std::vector<float> rx, rxn, w;        // risk rollouts: [N][nx]
+  std::vector<float> step_cost, L, peak, sorted;  // [N]
+};
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(const ControllerConfig& c)
+      : c_(c),
+        M_(c.settings.samples),
+        N_(c.risk.enabled ? c.settings.rollouts : 0),
+        K_(c.settings.horizon),
+        nx_(c.state_dim()),
+        nu_(c.control_dim()),
+        pool_(c.settings.threads) {
+    const int nu = nu_;
+    Eigen::MatrixXd S(nu, nu);
+    for (int i = 0; i < nu * nu; ++i) S(i / nu, i % nu) = c.settings.control_cov[i];
+    Eigen::MatrixXd L = S.llt().matrixL();
+    Eigen::MatrixXd Si = S.inverse();
+    chol_.resize(nu * nu);
+    sigma_inv_.resize(nu * nu);
+    for (int i = 0; i < nu * nu; ++i) {
+      chol_[i] = static_cast<float>(L(i / nu, i % nu));
+      sigma_inv_[i] = static_cast<float>(Si(i / nu, i % nu));
+    }
+    with_mean_ = static_cast<int>(std::ceil((1.0 - c.settings.eta) * M_ - 1e-9));
+    V_.resize(K_ * nu);
+    for (int k = 0; k < K_; ++k)
+      for (int j = 0; j < nu; ++j) V_[k * nu + j] = c.settings.u_init[j];
+    U_.resize(static_cast<size_t>(M_) * K_ * nu);
+    S_.resize(M_);
+    rho_.assign(M_, 0.f);
+    St_.resize(M_);
+    w_.resize(M_);
+    Vplus_ = V_;
+    scratch_.resize(pool_.size());
+    for (auto& s : scratch_) {
+      s.x.resize(kChunk * nx_);
+      s.xn.resize(kChunk * nx_);
+      s.rx.resize(static_cast<size_t>(N_) * nx_);
+      s.rxn.resize(static_cast<size_t>(N_) * nx_);
+      s.w.resize(static_cast<size_t>(N_) * nx_);
+      s.step_cost.resize(std::max(N_, kChunk));
+      s.L.resize(N_);
+      s.peak.resize(N_);
+      s.sorted.resize(N_);
+    }
+    world_ = c.world ? c.world->view() : World{};
+  }
+
+  std::string name() const override { return "cpu"; }
+
+  void reset(std::span<const float> v) override { std::copy(v.begin(), v.end(), V_.begin()); }
+
+  void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) override {
+    iteration_ = iteration;
+    ctx_ = CostContext{};
+    ctx_.world = world_;
+    ctx_.state_dim = nx_;
+    ctx_.dt = c_.settings.dt_s;
+    std::copy(x0.begin(), x0.end(), ctx_.x0);
+    const int chunks = (M_ + kChunk - 1) / kChunk;
+    pool_.run(chunks, [&](int chunk, int worker) {
+      const int m0 = chunk * kChunk, m1 = std::min(M_, m0 + kChunk);
+      Scratch& s = scratch_[worker];
+      for (int m = m0; m < m1; ++m) sample_controls(m);
+      rollout(m0, m1, s);
+      for (int m = m0; m < m1; ++m) {
+        rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
+        St_[m] = finite_or_inf(N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound,
+                                                        c_.risk.penalty)
+                                      : S_[m]);
+      }
+    });
+    update(u0);
+  }
+
+  void diagnostics(Diagnostics& d) override {
+    d.mean_sequence = Vplus_;
+    d.cost = S_;
+    d.risk = rho_;
+    d.total_cost = St_;
+    d.weights = w_;
+    d.min_cost = beta_;
+    d.penalised = 0;
+    for (int m = 0; m < M_; ++m) d.penalised += N_ > 0 && rho_[m] > c_.risk.bound;
+    d.degenerate = degenerate_;
+  }
+
+ private:
+  // Lines 4-9: eps^m_k = chol(Sigma) z, u = v + eps (first (1 - eta) M samples) or eps,
+  // clamped to the control limits.
+  void sample_controls(int m) {
+    const auto& s = c_.settings;
+    float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    float z[kMaxControlDim];
+    for (int k = 0; k < K_; ++k) {
+      RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
+      for (int j = 0; j < nu_; ++j) z[j] = rng.normal();
+      for (int i = 0; i < nu_; ++i) {
+        float eps = 0;
+        for (int j = 0; j <= i; ++j) eps += chol_[i * nu_ + j] * z[j];
+        const float mean = m < with_mean_ ? V_[k * nu_ + i] : 0.f;
+        U[k * nu_ + i] = clampf(mean + eps, s.u_min[i], s.u_max[i]);
+      }
+    }
+  }
+
+  // Lines 10-13: nominal rollouts and S_m = phi(x_K) + sum_k q(x_k) + gamma v_k' Sigma^-1 u_k.
+  void rollout(int m0, int m1, Scratch& s) {
+    const int n = m1 - m0;
+    const int ustride = K_ * nu_;
+    const auto& dyn = *c_.dynamics.descriptor().dynamics;
+    for (int i = 0; i < n; ++i) std::copy(ctx_.x0, ctx_.x0 + nx_, s.x.data() + i * nx_);
+    float* cost = s.step_cost.data();
+    std::fill(cost, cost + n, 0.f);
+    const float gamma = c_.settings.gamma;
+    for (int k = 0; k < K_; ++k) {
+      const float* u = U_.data() + static_cast<size_t>(m0) * ustride + k * nu_;
+      for (const CostTerm& t : c_.running)
+        t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(), u,
+                                               ustride, k, t.weight, cost);
+      if (gamma != 0.f) {
+        const float* v = V_.data() + k * nu_;
+        for (int i = 0; i < n; ++i) {
+          const float* ui = u + i * ustride;
+          float acc = 0;
+          for (int a = 0; a < nu_; ++a)
+            for (int b = 0; b < nu_; ++b) acc += v[a] * sigma_inv_[a * nu_ + b] * ui[b];
+          cost[i] += gamma * acc;
+        }
+      }
+      dyn.step(c_.dynamics.params(), n, s.x.data(), u, ustride, c_.settings.dt_s, s.xn.data());
+      std::swap(s.x, s.xn);
+    }
+    for (const CostTerm& t : c_.terminal)
+      t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(), nullptr, 0,
+                                             K_, t.weight, cost);
+    for (int i = 0; i < n; ++i) S_[m0 + i] = cost[i];
+  }
+
+  // Lines 14-21 for one sample: N disturbed rollouts under u^m, L^{m,n} = sum_k l(x~_k),
+  // variance scaling with B, then the risk plugin's rho_m.
+  float risk_of(int m, Scratch& s) {
+    const int N = N_;
+    const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    const auto& dyn = *c_.dynamics.descriptor().dynamics;
+    const auto& noise = *c_.disturbance.noise.descriptor().noise;
+    for (int n = 0; n < N; ++n) std::copy(ctx_.x0, ctx_.x0 + nx_, s.rx.data() + n * nx_);
+    std::fill(s.L.begin(), s.L.end(), 0.f);
+    std::fill(s.peak.begin(), s.peak.end(), -std::numeric_limits<float>::infinity());
+    for (int k = 0; k < K_; ++k) {
+      const float* u = U + k * nu_;
+      float* l = s.step_cost.data();
+      std::fill(l, l + N, 0.f);
+      for (const CostTerm& t : c_.risk_costs)
+        t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, N, s.rx.data(), u, 0, k,
+                                               t.weight, l);
+      for (int n = 0; n < N; ++n) {
+        s.L[n] += l[n];
+        s.peak[n] = std::max(s.peak[n], l[n]);
+      }
+      noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed, kRngDisturbance,
+                   iteration_, m, 0, k, s.w.data());
+      dyn.disturbed_step(c_.dynamics.params(), N, s.rx.data(), u, 0, s.w.data(),
+                         c_.disturbance.scale.data(), c_.settings.dt_s, s.rxn.data());
+      std::swap(s.rx, s.rxn);
+    }
+    double sum = 0;
+    for (int n = 0; n < N; ++n) sum += s.L[n];
+    const float mean = static_cast<float>(sum / N);
+    const float B = c_.risk.variance_scale;
+    for (int n = 0; n < N; ++n) s.L[n] = variance_scaled(s.L[n], mean, B);
+    RiskSamplesView view{s.L.data(), s.peak.data(), s.sorted.data(), N};
+    return c_.risk_metric.descriptor().risk->evaluate(c_.risk_metric.params(), &view);
+  }
+
+  // Lines 22-24: weights with beta = min S~, V+ = sum w U / sum w; then the warm-start shift.
+  void update(std::span<float> u0) {
+    beta_ = std::numeric_limits<float>::infinity();
+    for (int m = 0; m < M_; ++m) beta_ = std::min(beta_, St_[m]);
+    degenerate_ = !std::isfinite(beta_);
+    if (degenerate_) {
+      std::fill(w_.begin(), w_.end(), 0.f);
+      Vplus_ = V_;
+    } else {
+      double total = 0;
+      const double inv_lambda = 1.0 / c_.settings.lambda;
+      for (int m = 0; m < M_; ++m) {
+        const double w = std::isfinite(St_[m]) ? std::exp(-(St_[m] - beta_) * inv_lambda) : 0.0;
+        w_[m] = static_cast<float>(w);
+        total += w;
+      }
+      std::vector<double> acc(K_ * nu_, 0.0);
+      for (int m = 0; m < M_; ++m) {
+        w_[m] = static_cast<float>(w_[m] / total);
+        if (w_[m] == 0.f) continue;
+        const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+        for (int i = 0; i < K_ * nu_; ++i) acc[i] += static_cast<double>(w_[m]) * U[i];
+      }
+      for (int i = 0; i < K_ * nu_; ++i) Vplus_[i] = static_cast<float>(acc[i]);
+    }
+    for (int j = 0; j < nu_; ++j)
+      u0[j] = clampf(Vplus_[j], c_.settings.u_min[j], c_.settings.u_max[j]);
+    if (c_.settings.shift) {
+      for (int k = 0; k + 1 < K_; ++k)
+        for (int j = 0; j < nu_; ++j) V_[k * nu_ + j] = Vplus_[(k + 1) * nu_ + j];
+      for (int j = 0; j < nu_; ++j) V_[(K_ - 1) * nu_ + j] = Vplus_[(K_ - 1) * nu_ + j];
+    } else {
+      V_ = Vplus_;
+    }
+  }
+
+  const ControllerConfig& c_;
+  int M_, N_, K_, nx_, nu_;
+  int with_mean_ = 0;
+  detail::ThreadPool pool_;
+  std::vector<float> chol_, sigma_inv_;
+  std::vector<float> V_, Vplus_, U_, S_, rho_, St_, w_;
+  std::vector<Scratch> scratch_;
+  World world_{};
+  CostContext ctx_{};
+  unsigned iteration_ = 0;
+  float beta_ = 0;
+  bool degenerate_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_cpu_backend(const ControllerConfig& config) {
+  return std::make_unique<CpuBackend>(config);
+}
+
+}  // namespace ramppi

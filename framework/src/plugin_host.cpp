@@ -1,0 +1,200 @@
+#include "ramppi/plugin_host.hpp"
+
+#include <boost/dll/shared_library.hpp>
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "param_binding.hpp"
+#include "ramppi/sdk/risk_samples.hpp"
+#include "toml_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace ramppi {
+
+struct PluginHost::Library {
+  boost::dll::shared_library lib;
+};
+
+std::vector<fs::path> default_plugin_search_path() {
+  std::vector<fs::path> out;
+  if (const char* env = std::getenv("RAMPPI_PLUGIN_PATH")) {
+    std::string s(env);
+    size_t start = 0;
+    while (start <= s.size()) {
+      size_t end = s.find(':', start);
+      if (end == std::string::npos) end = s.size();
+      if (end > start) out.emplace_back(s.substr(start, end - start));
+      start = end + 1;
+    }
+  }
+  out.emplace_back(RAMPPI_BUILD_PLUGIN_DIR);
+  out.emplace_back(RAMPPI_INSTALL_PLUGIN_DIR);
+  return out;
+}
+
+PluginHost::PluginHost(std::vector<fs::path> search_path) : search_path_(std::move(search_path)) {}
+
+// Libraries are deliberately never unloaded: device code and static objects they
+// registered must outlive every user (see anchors.md on dlclose with a live CUDA context).
+PluginHost::~PluginHost() {
+  for (auto& [k, l] : libraries_) new boost::dll::shared_library(std::move(l->lib));
+}
+
+void PluginHost::prepend_search_path(const std::vector<fs::path>& dirs) {
+  search_path_.insert(search_path_.begin(), dirs.begin(), dirs.end());
+}
+
+static std::string plugin_file_name(std::string_view name) {
+  return fmt::format("ramppi_{}.so", name);
+}
+
+const LoadedPlugin& PluginHost::load_file(const fs::path& file) {
+  std::error_code ec;
+  const std::string key = fs::weakly_canonical(file, ec).string();
+  if (auto it = loaded_.find(key); it != loaded_.end()) return it->second;
+
+  auto lib = std::make_unique<Library>();
+  try {
+    lib->lib.load(file, boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    throw PluginError(PluginError::Reason::LoadFailed,
+                      fmt::format("plugin file {} could not be loaded: {}. Rebuild the plugin "
+                                  "against this ramppi, or check its library dependencies (ldd)",
+                                  file.string(), e.what()));
+  }
+  if (!lib->lib.has(RAMPPI_DESCRIPTOR_SYMBOL))
+    throw PluginError(PluginError::Reason::NoDescriptor,
+                      fmt::format("{} is a shared library but not a ramppi plugin: it exports no "
+                                  "'{}' symbol. Register the plugin with one of the "
+                                  "RAMPPI_*_PLUGIN macros",
+                                  file.string(), RAMPPI_DESCRIPTOR_SYMBOL));
+  const auto& d = lib->lib.get<const PluginDescriptor>(RAMPPI_DESCRIPTOR_SYMBOL);
+  if (d.magic != kPluginMagic)
+    throw PluginError(PluginError::Reason::NoDescriptor,
+                      fmt::format("{}: symbol '{}' is not a ramppi descriptor (bad magic "
+                                  "0x{:08x})",
+                                  file.string(), RAMPPI_DESCRIPTOR_SYMBOL, d.magic));
+  if (d.abi_version != kPluginAbiVersion)
+    throw PluginError(PluginError::Reason::AbiMismatch,
+                      fmt::format("{}: plugin ABI version {} but this ramppi speaks version {}: "
+                                  "rebuild the plugin against this ramppi's SDK",
+                                  file.string(), d.abi_version, kPluginAbiVersion));
+  const bool ops_ok = (d.kind == PluginKind::Dynamics && d.dynamics) ||
+                      (d.kind == PluginKind::Cost && d.cost) ||
+                      (d.kind == PluginKind::Noise && d.noise) ||
+                      (d.kind == PluginKind::Risk && d.risk);
+  if (!ops_ok)
+    throw PluginError(PluginError::Reason::NoDescriptor,
+                      fmt::format("{}: descriptor of kind {} has no {} operations",
+                                  file.string(), to_string(d.kind), to_string(d.kind)));
+  LoadedPlugin lp{&d, file};
+  libraries_[key] = std::move(lib);
+  return loaded_[key] = lp;
+}
+
+const LoadedPlugin& PluginHost::load(std::string_view name, PluginKind expected) {
+  const std::string fname = plugin_file_name(name);
+  std::string searched;
+  for (const auto& dir : search_path_) {
+    const fs::path f = dir / fname;
+    std::error_code ec;
+    if (fs::is_regular_file(f, ec)) {
+      const LoadedPlugin& p = load_file(f);
+      if (p.descriptor->kind != expected)
+        throw PluginError(PluginError::Reason::WrongKind,
+                          fmt::format("plugin '{}' ({}) is a {} plugin, but a {} plugin is "
+                                      "needed here",
+                                      name, f.string(), to_string(p.descriptor->kind),
+                                      to_string(expected)));
+      if (p.descriptor->name != std::string_view(name))
+        throw PluginError(PluginError::Reason::NoDescriptor,
+                          fmt::format("{} calls itself '{}' but its file name says '{}'",
+                                      f.string(), p.descriptor->name, name));
+      return p;
+    }
+    searched += fmt::format("\n  {}", dir.string());
+  }
+  throw PluginError(PluginError::Reason::NotFound,
+                    fmt::format("{} plugin '{}' not found: no file {} in the plugin search "
+                                "path:{}\nSet plugin_path in the config or RAMPPI_PLUGIN_PATH, "
+                                "or run `ramppi plugins` to list what is available",
+                                to_string(expected), name, fname, searched));
+}
+
+PluginHost::Discovery PluginHost::discover() {
+  Discovery out;
+  std::set<std::string> seen;
+  for (const auto& dir : search_path_) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("ramppi_", 0) == 0 && e.path().extension() == ".so") files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      try {
+        const LoadedPlugin& p = load_file(f);
+        if (seen.insert(p.descriptor->name).second) out.plugins.push_back(&p);
+      } catch (const PluginError& e) {
+        out.failures.emplace_back(f, e.what());
+      }
+    }
+  }
+  return out;
+}
+
+PluginInstance PluginHost::instantiate(std::string_view name, PluginKind expected,
+                                       const toml::table& table,
+                                       const std::vector<std::string>& skip_keys,
+                                       const std::string& source, const ValidateContext& ctx) {
+  PluginInstance inst(load(name, expected));
+  detail::bind_params(inst, table, skip_keys, source, ctx);
+  return inst;
+}
+
+PluginInstance PluginHost::instantiate(std::string_view name, PluginKind expected,
+                                       std::string_view toml_params, const ValidateContext& ctx) {
+  const std::string source = fmt::format("<{} parameters>", name);
+  toml::table t = detail::parse_toml(toml_params, source);
+  return instantiate(name, expected, t, {}, source, ctx);
+}
+
+// ---- PluginInstance ---------------------------------------------------------------------
+
+PluginInstance::PluginInstance(const LoadedPlugin& plugin)
+    : plugin_(plugin), name_(plugin.descriptor->name) {
+  // vector<unsigned char> storage from operator new is aligned for any fundamental type.
+  params_.resize(std::max<size_t>(plugin.descriptor->params_size, 1));
+  plugin.descriptor->init_params(params_.data());
+}
+
+float PluginInstance::risk(const float* values, const float* peaks, int n) const {
+  std::vector<float> scratch(std::max(n, 1));
+  std::vector<float> zeros;
+  if (!peaks) {
+    zeros.assign(std::max(n, 1), 0.f);
+    peaks = zeros.data();
+  }
+  RiskSamplesView v{values, peaks, scratch.data(), n};
+  return descriptor().risk->evaluate(params(), &v);
+}
+
+void PluginInstance::sample_noise(int dim, int count, unsigned long long seed, unsigned purpose,
+                                  unsigned iteration, unsigned sample, unsigned rollout0,
+                                  unsigned step, float* w) const {
+  descriptor().noise->sample(params(), dim, count, seed, purpose, iteration, sample, rollout0,
+                             step, w);
+}
+
+void PluginInstance::step(const float* x, const float* u, float dt, float* x_next) const {
+  descriptor().dynamics->step(params(), 1, x, u, 0, dt, x_next);
+}
+
+}  // namespace ramppi

@@ -1,0 +1,106 @@
+// [plant] and [run] -> SimulationConfig.
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "ramppi/simulator.hpp"
+#include "toml_reader.hpp"
+
+namespace ramppi {
+
+using detail::TableReader;
+
+SimulationConfig load_simulation_config(const std::filesystem::path& file,
+                                        const ControllerConfig& cc) {
+  const std::string source = file.string();
+  toml::table doc = detail::parse_toml_file(source);
+  SimulationConfig sc;
+  PlantSettings& p = sc.plant;
+  RunSettings& r = sc.run;
+  const int nx = cc.state_dim();
+  const ValidateContext ctx{nx, cc.control_dim()};
+
+  const toml::table empty;
+  const toml::table* pt = doc["plant"].as_table();
+  TableReader pr(pt ? *pt : empty, source, "plant");
+  p.dt_s = static_cast<float>(pr.float_or("dt_s", p.dt_s));
+  pr.require(p.dt_s > 0 && std::isfinite(p.dt_s), "dt_s", "must be > 0");
+  auto seed = pr.int_or("seed", static_cast<long long>(p.seed));
+  pr.require(seed >= 0, "seed", "must be >= 0");
+  p.seed = static_cast<unsigned long long>(seed);
+  if (auto x0 = pr.get_float_list("initial_state")) {
+    if (x0->size() != static_cast<size_t>(nx))
+      pr.fail("initial_state", fmt::format("needs {} numbers ({}), got {}", nx,
+                                           cc.dynamics.descriptor().dynamics->state_names,
+                                           x0->size()));
+    p.initial_state.assign(x0->begin(), x0->end());
+    for (float v : p.initial_state) pr.require(std::isfinite(v), "initial_state", "must be finite");
+  } else {
+    p.initial_state.assign(nx, 0.f);
+  }
+  if (const toml::table* dt = pr.get_table("dynamics")) {
+    TableReader r2(*dt, source, "plant.dynamics");
+    auto name = r2.get_string("plugin").value_or(cc.dynamics.name());
+    try {
+      p.dynamics = cc.host->instantiate(name, PluginKind::Dynamics, *dt, {"plugin"}, source, ctx);
+    } catch (const PluginError& e) {
+      r2.fail("plugin", e.what());
+    }
+    if (p.dynamics.descriptor().dynamics->state_dim != nx ||
+        p.dynamics.descriptor().dynamics->control_dim != cc.control_dim())
+      r2.fail_here("the plant's dynamics must have the controller's state and control dimensions");
+  } else {
+    p.dynamics = cc.dynamics;
+  }
+  if (const toml::table* dt = pr.get_table("disturbance")) {
+    TableReader r2(*dt, source, "plant.disturbance");
+    auto name = r2.get_string("plugin");
+    if (!name) r2.fail_here("[plant.disturbance] needs plugin = \"<noise plugin name>\"");
+    p.disturbance.scale.assign(nx, 1.f);
+    if (auto g = r2.get_float_list("scale")) {
+      if (g->size() == 1) p.disturbance.scale.assign(nx, static_cast<float>((*g)[0]));
+      else if (g->size() == static_cast<size_t>(nx)) p.disturbance.scale.assign(g->begin(), g->end());
+      else r2.fail("scale", fmt::format("needs 1 or {} numbers, got {}", nx, g->size()));
+    }
+    try {
+      p.disturbance.noise =
+          cc.host->instantiate(*name, PluginKind::Noise, *dt, {"plugin", "scale"}, source, ctx);
+    } catch (const PluginError& e) {
+      r2.fail("plugin", e.what());
+    }
+    p.disturbed = true;
+  }
+  pr.finish();
+
+  const toml::table* rt = doc["run"].as_table();
+  TableReader rr(rt ? *rt : empty, source, "run");
+  r.duration_s = static_cast<float>(rr.float_or("duration_s", r.duration_s));
+  rr.require(r.duration_s > 0 && std::isfinite(r.duration_s), "duration_s", "must be > 0");
+  r.laps = static_cast<int>(rr.int_or("laps", r.laps));
+  rr.require(r.laps >= 0, "laps", "must be >= 0");
+  if (r.laps > 0 && !cc.world->track) rr.fail("laps", "counting laps needs a track: set world.track");
+  r.warmup_laps = static_cast<int>(rr.int_or("warmup_laps", r.warmup_laps));
+  rr.require(r.warmup_laps >= 0, "warmup_laps", "must be >= 0");
+  r.control_period_s = static_cast<float>(rr.float_or("control_period_s", r.control_period_s));
+  rr.require(r.control_period_s >= 0, "control_period_s", "must be >= 0 (0 = the controller's dt_s)");
+  if (r.control_period_s > 0 && r.control_period_s < p.dt_s)
+    rr.fail("control_period_s", fmt::format("must be >= plant.dt_s = {}", p.dt_s));
+  if (auto g = rr.get_float_list("goal")) {
+    if (g->size() != 2) rr.fail("goal", "needs [x, y] in metres");
+    r.goal.assign(g->begin(), g->end());
+  }
+  r.goal_radius_m = static_cast<float>(rr.float_or("goal_radius_m", r.goal_radius_m));
+  rr.require(r.goal_radius_m > 0, "goal_radius_m", "must be > 0");
+  r.stall_timeout_s = static_cast<float>(rr.float_or("stall_timeout_s", r.stall_timeout_s));
+  rr.require(r.stall_timeout_s > 0, "stall_timeout_s", "must be > 0");
+  r.stall_min_progress_m = static_cast<float>(rr.float_or("stall_min_progress_m", r.stall_min_progress_m));
+  rr.require(r.stall_min_progress_m >= 0, "stall_min_progress_m", "must be >= 0");
+  r.lap_lockout_s = static_cast<float>(rr.float_or("lap_lockout_s", r.lap_lockout_s));
+  rr.require(r.lap_lockout_s >= 0, "lap_lockout_s", "must be >= 0");
+  r.log_every = static_cast<int>(rr.int_or("log_every", r.log_every));
+  rr.require(r.log_every >= 1, "log_every", "must be >= 1");
+  rr.finish();
+  return sc;
+}
+
+}  // namespace ramppi

@@ -1,0 +1,60 @@
+#include "thread_pool.hpp"
+
+namespace ramppi::detail {
+
+ThreadPool::ThreadPool(int threads) {
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { work(i); });
+}
+
+ThreadPool::~ThreadPool() {
+  {
+    std::lock_guard<std::mutex> l(m_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  for (auto& t : workers_) t.join();
+}
+
+void ThreadPool::run(int chunks, const std::function<void(int, int)>& fn) {
+  if (workers_.empty() || chunks <= 1) {
+    for (int c = 0; c < chunks; ++c) fn(c, 0);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> l(m_);
+    job_ = &fn;
+    chunks_ = chunks;
+    next_ = 0;
+    busy_ = static_cast<int>(workers_.size());
+    ++generation_;
+  }
+  cv_.notify_all();
+  for (int c; (c = next_.fetch_add(1)) < chunks;) fn(c, 0);
+  std::unique_lock<std::mutex> l(m_);
+  done_cv_.wait(l, [this] { return busy_ == 0; });
+  job_ = nullptr;
+}
+
+void ThreadPool::work(int worker) {
+  unsigned seen = 0;
+  for (;;) {
+    const std::function<void(int, int)>* job;
+    int chunks;
+    {
+      std::unique_lock<std::mutex> l(m_);
+      cv_.wait(l, [&] { return stop_ || generation_ != seen; });
+      if (stop_) return;
+      seen = generation_;
+      job = job_;
+      chunks = chunks_;
+    }
+    for (int c; (c = next_.fetch_add(1)) < chunks;) (*job)(c, worker);
+    {
+      std::lock_guard<std::mutex> l(m_);
+      if (--busy_ == 0) done_cv_.notify_one();
+    }
+  }
+}
+
+}  // namespace ramppi::detail
