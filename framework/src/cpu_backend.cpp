@@ -109,6 +109,7 @@ class CpuBackend final : public Backend {
     d.risk = rho_;
     d.total_cost = St_;
     d.weights = w_;
+    d.controls = U_;
     d.min_cost = beta_;
     d.penalised = 0;
     for (int m = 0; m < M_; ++m) d.penalised += N_ > 0 && rho_[m] > c_.risk.bound;

@@ -17,15 +17,16 @@ struct TrackBoundaryCost {
   RAMPPI_HD static float cost(const Params& p, const ramppi::CostContext& ctx, const float* x,
                               const float*, int) {
     if (ctx.world.track.grid == nullptr) return 0.f;
-    const ramppi::TrackPoint t = ramppi::track_query(ctx.world.track, x[p.x_index], x[p.y_index]);
-    return fmaxf(0.f, atanf(-p.slope * (t.d - p.margin)) / ramppi::kPi + 0.5f);
+    const float d = ramppi::track_query(ctx.world.track, x[p.x_index], x[p.y_index]).d;
+    return fmaxf(0.f, atanf(-p.slope * (d - p.margin)) / ramppi::kPi + 0.5f);
   }
 };
 )
 
 RAMPPI_PARAMS(TrackBoundaryCost,
   RAMPPI_PARAM(slope, "1/m", "steepness of the step (the paper's 100)", ramppi::greater_than(0.0)),
-  RAMPPI_PARAM(margin, "m", "distance from the boundary where the cost is 1/2 (car half-width 0.05)",
+  RAMPPI_PARAM(margin, "m",
+               "distance inside the boundary where the cost is 1/2 (car half-width, 0.05)",
                ramppi::any()),
   RAMPPI_PARAM(x_index, "1", "state index of the world x position", ramppi::at_least(0)),
   RAMPPI_PARAM(y_index, "1", "state index of the world y position", ramppi::at_least(0)));

@@ -14,6 +14,7 @@
 // Integrated with `substeps` sub-steps of euler / midpoint / rk4 per controller step. Over
 // 2 s at DT 0.02 s against rk4 x 200 (max error in omega): the authors' euler x 1 0.9 rad/s,
 // rk4 x 1 5e-4 at speed but 0.4 when starting from 0.1 m/s (stiff tyres), rk4 x 4 1.2e-3.
+// anchors.md's figures are reproduced with throttle 0.6 and steering 0.3 sin(10 t) from 1 m/s.
 #include <ramppi/plugin.hpp>
 
 RAMPPI_DEVICE_CODE(DynamicBicycle,
@@ -36,7 +37,7 @@ struct DynamicBicycle {
     float motor_offset = 0.333f;
     float kinematic_speed = 0.05f;
     float kinematic_tau = 0.02f;
-    int integrator = 2;  // rk4
+    int integrator = ramppi::kRk4;
     int substeps = 4;
   };
   RAMPPI_HD static float tyre(const Params& p, float a) {

@@ -1,7 +1,8 @@
 // Unicycle / differential drive: state (x, y, theta), control (v, omega):
 //   dx/dt = v cos theta,   dy/dt = v sin theta,   dtheta/dt = omega   (the paper's F in (1)).
 // `exact` integrates a constant control exactly (an arc of the circle of radius v / omega):
-//   theta' = theta + omega dt,   (x', y') = (x, y) + v dt sinc(omega dt / 2) (cos, sin)(theta + omega dt / 2)
+//   theta' = theta + omega dt,
+//   (x', y') = (x, y) + v dt sinc(omega dt / 2) (cos, sin)(theta + omega dt / 2)
 // with sinc(a) = sin(a) / a, continuous through omega = 0 (a straight line). `euler`, `midpoint`
 // and `rk4` use `substeps` sub-steps instead (MPPI-Generic's diff-drive benchmark uses euler).
 #include <ramppi/plugin.hpp>
@@ -11,7 +12,7 @@ struct Unicycle {
   static constexpr int kStateDim = 3;
   static constexpr int kControlDim = 2;
   struct Params {
-    int integrator = 0;  // exact
+    int integrator = 0;  // "exact" (choices: exact, then ramppi::Integrator + 1)
     int substeps = 1;
   };
   struct Deriv {
@@ -41,7 +42,8 @@ struct Unicycle {
 RAMPPI_PARAMS(Unicycle,
   RAMPPI_PARAM_ENUM(integrator, "exact,euler,midpoint,rk4",
                     "exact arc for a constant control over the step, or a numerical method"),
-  RAMPPI_PARAM(substeps, "1", "sub-steps per step of euler / midpoint / rk4, 1..1000 (exact: unused)",
+  RAMPPI_PARAM(substeps, "1",
+               "sub-steps per step of euler / midpoint / rk4, 1..1000 (exact: unused)",
                ramppi::closed(1, 1000)));
 
 RAMPPI_DYNAMICS_PLUGIN(Unicycle, "unicycle", "x,y,theta", "v,omega",

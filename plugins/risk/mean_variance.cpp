@@ -31,5 +31,6 @@ RAMPPI_PARAMS(MeanVarianceRisk,
 RAMPPI_RISK_PLUGIN(MeanVarianceRisk, "mean_variance",
   "Mean plus kappa standard deviations of the N risk costs: mean + kappa sqrt((1/N) "
   "sum_n (L_n - mean)^2) (population std, computed in two passes; N = 1 gives L_1, N = 0 "
-  "gives 0). Translation-equivariant and positively homogeneous, but NOT monotone: raising "
-  "a low cost can lower the std by more than it raises the mean (e.g. {0, 1} -> {1, 1}).");
+  "gives 0). Translation-equivariant and positively homogeneous, but monotone for every "
+  "input only if kappa <= 1 / sqrt(N - 1): raising a low cost can lower the std by more than "
+  "it raises the mean (kappa = 2: {0, 1} gives 1.5, {1, 1} gives 1).");

@@ -261,6 +261,21 @@ TEST_CASE("dynamic_bicycle: kinematic fallback at low speed") {
   CHECK(x[3] == doctest::Approx(vx).epsilon(1e-4));
   CHECK(x[5] == doctest::Approx(om).epsilon(1e-3));
   CHECK(x[4] == doctest::Approx(lr * om).epsilon(1e-3));
+  // Stable for any step length (the relaxation time is raised to dt / substeps): 200 Euler
+  // steps of 0.5 s stay at the kinematic values instead of growing like (1 - 0.5 / tau)^k.
+  for (const char* c : {"integrator = \"euler\"\nsubsteps = 1", "substeps = 1",
+                        "integrator = \"midpoint\"\nsubsteps = 1"}) {
+    INFO(c);
+    auto coarse = dyn("dynamic_bicycle", c);
+    State y{0, 0, 0, vx, 0.3f, -2.f};
+    for (int k = 0; k < 200; ++k) {
+      coarse.step(y.data(), u, 0.5f, xn.data());
+      y = xn;
+    }
+    REQUIRE(finite(y.data(), 6));
+    CHECK(y[5] == doctest::Approx(om).epsilon(1e-3));
+    CHECK(y[4] == doctest::Approx(lr * om).epsilon(1e-3));
+  }
   // Continuity across the switch, from the kinematic steady state.
   State lo{0, 0, 0, 0.05f - 1e-5f, 0, 0}, hi = lo, nlo{}, nhi{};
   hi[3] = 0.05f + 1e-5f;

@@ -21,6 +21,7 @@ struct Diagnostics {
   std::vector<float> risk;           // rho_m (0 when the risk stage is off)
   std::vector<float> total_cost;     // S~_m = S_m + A rho_m [rho_m > C_u], the paper's (17)
   std::vector<float> weights;        // normalised omega~_m, sum 1
+  std::vector<float> controls;       // U^m, the clamped sampled sequences, [M][K][nu]
   float min_cost = 0;                // beta~
   int penalised = 0;                 // samples with rho_m > C_u
   bool degenerate = false;           // no finite cost: V was kept, control held

@@ -81,8 +81,8 @@ struct Track {
 // Options of the smoothed racing line through the tiles (off by default: the tile centreline).
 struct RacingLineOptions {
   bool enabled = false;
-  float smoothing_m = 0.3f;  // std of the Gaussian smoothing along the line, m
-  int passes = 8;            // smooth-then-clamp passes; more = closer to the shortest line
+  float smoothing_m = 0.33f;  // std of the Gaussian smoothing along the line, m
+  int passes = 1;             // smooth-then-clamp passes; more = closer to the shortest line
   float margin_m = 0.05f;    // the line keeps at least this far inside the walls, m
 };
 

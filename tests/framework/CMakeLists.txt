@@ -1,0 +1,10 @@
+# Fixture plugins for the plugin-load error tests, built into <build>/test_fixtures/.
+set(fixture_dir ${PROJECT_BINARY_DIR}/test_fixtures)
+foreach(name nodescriptor badabi rollout_index)
+  add_library(fixture_${name} MODULE fixtures/${name}.cpp)
+  target_link_libraries(fixture_${name} PRIVATE ramppi::sdk)
+  set_target_properties(fixture_${name} PROPERTIES PREFIX "" OUTPUT_NAME ramppi_${name}
+    LIBRARY_OUTPUT_DIRECTORY ${fixture_dir} CXX_VISIBILITY_PRESET hidden)
+  add_dependencies(test_framework fixture_${name})
+endforeach()
+target_compile_definitions(test_framework PRIVATE RAMPPI_FIXTURE_DIR="${fixture_dir}")

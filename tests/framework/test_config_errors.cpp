@@ -1,0 +1,132 @@
+// Every config error has a message that says what, where (file:line:column) and what to do.
+#include <doctest/doctest.h>
+
+#include <string>
+
+#include "ramppi/config.hpp"
+
+namespace {
+
+const char* kBase = R"(
+[dynamics]
+plugin = "double_integrator"
+
+[controller]
+samples = 8
+horizon = 5
+control_std = [1.0, 1.0]
+u_min = [-1.0, -1.0]
+u_max = [1.0, 1.0]
+)";
+
+std::string error_of(const std::string& text) {
+  try {
+    ramppi::parse_controller_config(text, "c.toml");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// kBase with one line replaced (or appended when `old` is empty).
+std::string with(const std::string& old, const std::string& repl) {
+  std::string s = kBase;
+  if (old.empty()) return s + repl;
+  const auto p = s.find(old);
+  REQUIRE(p != std::string::npos);
+  return s.replace(p, old.size(), repl);
+}
+
+bool has(const std::string& msg, const std::string& part) {
+  CAPTURE(msg);
+  return msg.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("the base config is valid") {
+  CHECK(error_of(kBase) == "");
+  auto c = ramppi::parse_controller_config(kBase, "c.toml");
+  CHECK(c.settings.samples == 8);
+  CHECK(c.state_dim() == 4);
+}
+
+TEST_CASE("TOML syntax errors carry file:line:column") {
+  const auto m = error_of(with("samples = 8", "samples = = 8"));
+  CHECK(has(m, "c.toml:6:"));
+  CHECK(has(m, "TOML syntax error"));
+}
+
+TEST_CASE("unknown keys are rejected with a did-you-mean") {
+  const auto m = error_of(with("samples = 8", "samples = 8\nlamda = 0.3"));
+  CHECK(has(m, "c.toml:7:1: unknown key 'lamda' in [controller] (did you mean 'lambda'?)"));
+  const auto top = error_of(with("", "\n[disturbanse]\nplugin = \"gaussian\"\n"));
+  CHECK(has(top, "unknown key 'disturbanse' in [top level] (did you mean 'disturbance'?)"));
+  const auto p = error_of(with("", "\n[controller.risk]\nplugin = \"cvar\"\nalhpa = 0.5\n"));
+  CHECK(has(p, "unknown key 'alhpa' in [cvar] (did you mean 'alpha'?)"));
+  CHECK(has(p, "plugin 'cvar' takes: alpha"));
+}
+
+TEST_CASE("types are exact") {
+  CHECK(has(error_of(with("samples = 8", "samples = 25.0")),
+            "c.toml:6:11: controller.samples = 25.0: expected an integer, got a float"));
+  CHECK(has(error_of(with("samples = 8", "samples = true")), "expected an integer, got a boolean"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = \"big\"")),
+            "controller.lambda = \"big\": expected a number, got a string"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nshift = 1")), "expected true or false"));
+  // An integer where a float is expected is exact and accepted.
+  CHECK(error_of(with("samples = 8", "samples = 8\nlambda = 1")) == "");
+}
+
+TEST_CASE("ranges are checked") {
+  CHECK(has(error_of(with("samples = 8", "samples = 0")), "controller.samples = 0: must be >= 1"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nrollouts = -1")), "controller.rollouts = -1: must be >= 0"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = -1.0")), "controller.lambda = -1.0: must be > 0"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = 0.0")), "must be > 0"));
+  CHECK(has(error_of(with("horizon = 5", "horizon = 0")), "controller.horizon = 0: must be >= 1"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\neta = 1.0")), "controller.eta = 1.0: must be in [0, 1)"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\ngamma = 1.0")), "must be in [0, lambda]"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\ndt_s = 0.0")), "controller.dt_s = 0.0: must be > 0"));
+  CHECK(has(error_of(with("", "\n[controller.risk]\nplugin = \"cvar\"\nalpha = 1.5\n")),
+            "cvar.alpha = 1.5: must be (0, 1)"));
+  CHECK(has(error_of(with("", "\n[controller.risk]\nplugin = \"cvar\"\nalpha = 0.0\n")), "must be (0, 1)"));
+  CHECK(has(error_of(with("", "\n[controller.risk]\nplugin = \"cvar\"\npenalty = -1.0\n")),
+            "controller.risk.penalty = -1.0: must be >= 0"));
+}
+
+TEST_CASE("control limits must be ordered and sized") {
+  CHECK(has(error_of(with("u_max = [1.0, 1.0]", "u_max = [1.0, -1.0]")),
+            "u_max[1] = -1 must be > u_min[1] = -1"));
+  CHECK(has(error_of(with("u_max = [1.0, 1.0]", "u_max = [1.0]")), "needs 2 numbers"));
+  CHECK(has(error_of(with("u_max = [1.0, 1.0]", "")), "needs u_min and u_max"));
+  CHECK(has(error_of(with("control_std = [1.0, 1.0]", "control_std = [1.0, 0.0]")), "must be > 0"));
+  CHECK(has(error_of(with("control_std = [1.0, 1.0]", "control_cov = [[1.0, 2.0], [2.0, 1.0]]")),
+            "must be positive definite"));
+  CHECK(has(error_of(with("control_std = [1.0, 1.0]", "control_cov = [[1.0, 0.5], [0.0, 1.0]]")),
+            "must be symmetric"));
+}
+
+TEST_CASE("missing parts say what to add") {
+  CHECK(has(error_of("[controller]\nsamples = 4\n"), "needs a [dynamics] table"));
+  CHECK(has(error_of(with("plugin = \"double_integrator\"", "")), "needs plugin ="));
+}
+
+TEST_CASE("a risk-aware controller needs a disturbance and risk costs") {
+  std::string cfg = with("samples = 8", "samples = 8\nrollouts = 4");
+  cfg += "\n[controller.risk]\nplugin = \"cvar\"\n";
+  CHECK(has(error_of(cfg), "needs a [disturbance] table"));
+  cfg += "\n[disturbance]\nplugin = \"gaussian\"\n";
+  CHECK(has(error_of(cfg), "needs risk costs"));
+}
+
+TEST_CASE("enum parameters name their choices") {
+  const auto m = error_of(with("plugin = \"double_integrator\"",
+                               "plugin = \"dynamic_bicycle\"\nintegrator = \"rk5\""));
+  CHECK(has(m, "dynamic_bicycle.integrator = \"rk5\": must be one of euler,midpoint,rk4"));
+  CHECK(has(m, "(did you mean 'rk4'?)"));
+}
+
+TEST_CASE("plugin-specific validation runs") {
+  const auto m = error_of(with("", "\n[disturbance]\nplugin = \"gaussian\"\nstd = [1.0, 2.0]\n"));
+  CHECK(has(m, "plugin 'gaussian'"));
+}
