@@ -94,6 +94,10 @@ void read_controller(TableReader& r, ControllerConfig& c) {
   r.require(seed >= 0, "seed", "must be >= 0");
   s.seed = static_cast<unsigned long long>(seed);
   s.shift = r.bool_or("shift", s.shift);
+  s.exploration = r.string_or("exploration", s.exploration);
+  r.require(s.exploration == "white" || s.exploration == "integrated", "exploration",
+            "must be \"white\" (eps_k ~ N(0, Sigma), the paper) or \"integrated\" (Sigma is the "
+            "covariance of the control rate, the authors' platform)");
 
   // Sigma_eps: control_std (diagonal) or control_cov (full); exactly one.
   if (r.has("control_std") && r.has("control_cov"))

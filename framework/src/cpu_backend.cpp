@@ -122,15 +122,17 @@ class CpuBackend final : public Backend {
   void sample_controls(int m) {
     const auto& s = c_.settings;
     float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
-    float z[kMaxControlDim];
+    float z[kMaxControlDim], eps[kMaxControlDim] = {0};
+    const bool integrated = s.exploration == "integrated";
     for (int k = 0; k < K_; ++k) {
       RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
       for (int j = 0; j < nu_; ++j) z[j] = rng.normal();
       for (int i = 0; i < nu_; ++i) {
-        float eps = 0;
-        for (int j = 0; j <= i; ++j) eps += chol_[i * nu_ + j] * z[j];
+        float e = 0;
+        for (int j = 0; j <= i; ++j) e += chol_[i * nu_ + j] * z[j];
+        eps[i] = integrated ? eps[i] + e * s.dt_s : e;
         const float mean = m < with_mean_ ? V_[k * nu_ + i] : 0.f;
-        U[k * nu_ + i] = clampf(mean + eps, s.u_min[i], s.u_max[i]);
+        U[k * nu_ + i] = clampf(mean + eps[i], s.u_min[i], s.u_max[i]);
       }
     }
   }

@@ -151,6 +151,50 @@ struct Poly {
     return s;
   }
 
+  // Progress of the smooth curve through the points: the foot p(t) on a segment where
+  // q - p(t) is normal to the tangent interpolated linearly between the segment's vertex
+  // tangents. Unlike the nearest point of the polyline, whose foot jumps between the segments
+  // on the concave side of a bend (by e times the angle between segments, mm at 1 cm points),
+  // this moves continuously with q; it is the nearest point of the curve the polyline samples.
+  double smooth_s(const Hit& h, double qx, double qy) const {
+    int seg = h.seg;
+    const int m = n();
+    for (int iter = 0; iter < 8; ++iter) {
+      const int b = (seg + 1) % m;
+      const double wx = qx - x[seg], wy = qy - y[seg], vx = x[b] - x[seg], vy = y[b] - y[seg];
+      const double Dx = tx[b] - tx[seg], Dy = ty[b] - ty[seg];
+      // f(t) = (w - t v) . (T_a + t D) = c0 + c1 t + c2 t^2
+      const double c0 = wx * tx[seg] + wy * ty[seg];
+      const double c1 = wx * Dx + wy * Dy - (vx * tx[seg] + vy * ty[seg]);
+      const double c2 = -(vx * Dx + vy * Dy);
+      const double f0 = c0, f1 = c0 + c1 + c2;
+      if (f0 < 0) {
+        seg = (seg + m - 1) % m;
+        continue;
+      }
+      if (f1 > 0) {
+        seg = b;
+        continue;
+      }
+      double t;
+      if (std::abs(c2) < 1e-12 * std::max(1.0, std::abs(c1))) {
+        t = c1 != 0 ? -c0 / c1 : 0.0;
+      } else {
+        const double disc = std::max(0.0, c1 * c1 - 4 * c2 * c0);
+        const double sq = std::sqrt(disc);
+        const double q = -0.5 * (c1 + (c1 >= 0 ? sq : -sq));
+        const double r1 = q / c2, r2 = q != 0 ? c0 / q : r1;
+        t = (r1 >= -1e-9 && r1 <= 1 + 1e-9) ? r1 : r2;
+      }
+      t = std::clamp(t, 0.0, 1.0);
+      double s = cum[seg] + t * (cum[seg + 1] - cum[seg]);
+      if (s >= length) s -= length;
+      if (s < 0) s += length;
+      return s;
+    }
+    return s_of(h);
+  }
+
   // Signed distance, positive left of the driving direction.
   double signed_dist(const Hit& h, double qx, double qy) const {
     const double d = std::sqrt(h.d2);
@@ -194,7 +238,7 @@ struct TrackIndex {
     if (!has_wall) {
       const Poly::Hit h = centre.nearest(qx, qy);
       e = centre.signed_dist(h, qx, qy);
-      s = centre.s_of(h);
+      s = centre.smooth_s(h, qx, qy);
       d = centre.lerp(centre_hw, h) - std::abs(e);
       return;
     }
@@ -207,7 +251,7 @@ struct TrackIndex {
     });
     if (h.seg < 0) h = centre.nearest(qx, qy);
     e = centre.signed_dist(h, qx, qy);
-    s = centre.s_of(h);
+    s = centre.smooth_s(h, qx, qy);
   }
 
   double wall_distance(double qx, double qy) const {

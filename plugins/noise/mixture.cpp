@@ -4,7 +4,7 @@
 //   gaussian_weight,  gaussian_std            w = std .* z (diagonal; no chol here)
 //   uniform_weight,   uniform_lo, uniform_hi  w_i ~ U(lo_i, hi_i)
 //   impulse_weight,   impulse_a, impulse_components   a jump of norm a, uniform direction
-//   student_t_weight, student_t_nu, student_t_scale   independent t_nu per component
+//   student_t_weight, student_t_nu, student_t_sigma   independent t_nu per component
 //   none_weight                               w = 0
 #include <cmath>
 #include <cstdio>
@@ -26,8 +26,8 @@ struct MixtureNoise {
     float impulse_components[ramppi::kMaxStateDim] = {};
     int n_impulse_components = 0;
     float student_t_nu = 4.f;
-    float student_t_scale[ramppi::kMaxStateDim] = {1.f};
-    int n_student_t_scale = 1;
+    float student_t_sigma[ramppi::kMaxStateDim] = {1.f};
+    int n_student_t_sigma = 1;
   };
   RAMPPI_HD static float at(const float* v, int n, int i) { return n == 1 ? v[0] : v[i]; }
   // The same draw as the student_t plugin (Marsaglia-Tsang in logs, at most 16 rejections).
@@ -91,7 +91,7 @@ struct MixtureNoise {
       }
     } else if (kind == 3) {
       for (int i = 0; i < dim; ++i)
-        w[i] = at(p.student_t_scale, p.n_student_t_scale, i) * student_t(p.student_t_nu, rng);
+        w[i] = at(p.student_t_sigma, p.n_student_t_sigma, i) * student_t(p.student_t_nu, rng);
     }
   }
 };
@@ -114,14 +114,14 @@ RAMPPI_PARAMS(MixtureNoise,
   RAMPPI_PARAM_LIST(impulse_components, n_impulse_components, 0, "1", "0-based state indices "
                     "an impulse acts on; empty: all", ramppi::at_least(0.0)),
   RAMPPI_PARAM(student_t_nu, "1", "Student-t degrees of freedom", ramppi::greater_than(0.0)),
-  RAMPPI_MIX_LIST(student_t_scale, "Student-t scale per component, >= 0"));
+  RAMPPI_MIX_LIST(student_t_sigma, "Student-t sigma per component, >= 0"));
 #undef RAMPPI_MIX_LIST
 
 RAMPPI_VALIDATE(MixtureNoise, p, ctx) {
   thread_local char msg[220];
   const int d = ctx.state_dim;
-  const char* names[4] = {"gaussian_std", "uniform_lo", "uniform_hi", "student_t_scale"};
-  const int counts[4] = {p.n_gaussian_std, p.n_uniform_lo, p.n_uniform_hi, p.n_student_t_scale};
+  const char* names[4] = {"gaussian_std", "uniform_lo", "uniform_hi", "student_t_sigma"};
+  const int counts[4] = {p.n_gaussian_std, p.n_uniform_lo, p.n_uniform_hi, p.n_student_t_sigma};
   for (int k = 0; k < 4; ++k)
     if (counts[k] != 1 && (d <= 0 || counts[k] != d))
       return std::snprintf(msg, sizeof msg, "%s has %d entries: give 1 (all components) or "
@@ -134,8 +134,8 @@ RAMPPI_VALIDATE(MixtureNoise, p, ctx) {
       return std::snprintf(msg, sizeof msg, "component %d: uniform_lo = %g > uniform_hi = %g: "
                            "need lo <= hi", i, lo, hi), msg;
     if (MixtureNoise::at(p.gaussian_std, p.n_gaussian_std, i) < 0.f ||
-        MixtureNoise::at(p.student_t_scale, p.n_student_t_scale, i) < 0.f)
-      return std::snprintf(msg, sizeof msg, "component %d: gaussian_std and student_t_scale "
+        MixtureNoise::at(p.student_t_sigma, p.n_student_t_sigma, i) < 0.f)
+      return std::snprintf(msg, sizeof msg, "component %d: gaussian_std and student_t_sigma "
                            "must be >= 0", i), msg;
   }
   for (int c = 0; c < p.n_impulse_components; ++c) {
@@ -156,6 +156,6 @@ RAMPPI_NOISE_PLUGIN(MixtureNoise, "mixture",
   "Mixture w ~ sum_c pi_c P_c, pi_c = <c>_weight / (sum of weights), one component picked "
   "per step and rollout from gaussian (diagonal std), uniform (lo, hi), impulse (norm "
   "impulse_a, uniform direction over impulse_components, always a jump), student_t (nu, "
-  "scale) and none (0). Default: gaussian_weight = 1, others 0 (w ~ N(0, I)). E.g. "
+  "sigma) and none (0). Default: gaussian_weight = 1, others 0 (w ~ N(0, I)). E.g. "
   "none_weight = 0.98, impulse_weight = 0.02 has the impulse plugin's distribution; gaussian_weight = 0.9, "
   "impulse_weight = 0.1 is Gaussian noise with rare jumps.");

@@ -1,4 +1,4 @@
-// Student-t disturbance (heavy tails): w_i = scale_i z_i / sqrt(chi2_i / nu), independent per
+// Student-t disturbance (heavy tails): w_i = sigma_i z_i / sqrt(chi2_i / nu), independent per
 // component, z_i ~ N(0, 1) and chi2_i ~ chi-square(nu) = 2 Gamma(nu / 2) for any real nu > 0.
 #include <cstdio>
 
@@ -8,8 +8,8 @@ RAMPPI_DEVICE_CODE(StudentTNoise,
 struct StudentTNoise {
   struct Params {
     float nu = 4.f;
-    float scale[ramppi::kMaxStateDim] = {1.f};
-    int n_scale = 1;
+    float sigma[ramppi::kMaxStateDim] = {1.f};
+    int n_sigma = 1;
   };
   // log of a Gamma(shape, 1) draw by Marsaglia and Tsang (2000), shape > 0; for shape < 1
   // Gamma(shape) = Gamma(shape + 1) U^(1 / shape), kept in logs so it cannot underflow. The
@@ -47,22 +47,24 @@ struct StudentTNoise {
   }
   RAMPPI_HD static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
     for (int i = 0; i < dim; ++i)
-      w[i] = (p.n_scale == 1 ? p.scale[0] : p.scale[i]) * draw(p.nu, rng);
+      w[i] = (p.n_sigma == 1 ? p.sigma[0] : p.sigma[i]) * draw(p.nu, rng);
   }
 };
 )
 
 RAMPPI_PARAMS(StudentTNoise,
   RAMPPI_PARAM(nu, "1", "degrees of freedom (real): smaller is heavier-tailed; the variance "
-               "scale^2 nu / (nu - 2) is finite only for nu > 2", ramppi::greater_than(0.0)),
-  RAMPPI_PARAM_LIST(scale, n_scale, 0, "state units", "scale per state component: 1 entry "
-                    "(all components) or state_dim entries", ramppi::at_least(0.0)));
+               "sigma^2 nu / (nu - 2) is finite only for nu > 2", ramppi::greater_than(0.0)),
+  RAMPPI_PARAM_LIST(sigma, n_sigma, 0, "state units", "scale of the t per state component (its "
+                    "std is sigma sqrt(nu / (nu - 2))): 1 entry (all components) or state_dim "
+                    "entries. Not `scale`: that key of [disturbance] is the framework's g",
+                    ramppi::at_least(0.0)));
 
 RAMPPI_VALIDATE(StudentTNoise, p, ctx) {
   thread_local char msg[200];
-  if (p.n_scale != 1 && (ctx.state_dim <= 0 || p.n_scale != ctx.state_dim)) {
-    std::snprintf(msg, sizeof msg, "scale has %d entries: give 1 (all components) or "
-                  "state_dim = %d", p.n_scale, ctx.state_dim);
+  if (p.n_sigma != 1 && (ctx.state_dim <= 0 || p.n_sigma != ctx.state_dim)) {
+    std::snprintf(msg, sizeof msg, "sigma has %d entries: give 1 (all components) or "
+                  "state_dim = %d", p.n_sigma, ctx.state_dim);
     return msg;
   }
   return nullptr;
@@ -70,7 +72,8 @@ RAMPPI_VALIDATE(StudentTNoise, p, ctx) {
 
 RAMPPI_NOISE_PLUGIN(StudentTNoise, "student_t",
   "Student-t disturbance with nu degrees of freedom (any real nu > 0), independent per "
-  "component: w_i = scale_i z / sqrt(X / nu), z ~ N(0, 1), X = 2 G, G ~ Gamma(nu / 2) by "
+  "component: w_i = sigma_i z / sqrt(X / nu), z ~ N(0, 1), X = 2 G, G ~ Gamma(nu / 2) by "
   "Marsaglia-Tsang (with the U^(1/shape) boost for nu < 2). Mean 0 for nu > 1, variance "
-  "scale^2 nu / (nu - 2) for nu > 2; nu = 1 is Cauchy; nu -> infinity is Gaussian. "
-  "|w_i| is capped at 5.5e34 scale_i |z| (reached only for nu << 1). Default nu = 4.");
+  "sigma^2 nu / (nu - 2) for nu > 2; nu = 1 is Cauchy; nu -> infinity is Gaussian. "
+  "|w_i| is capped at 5.5e34 sigma_i |z| (reached only for nu << 1). Default nu = 4, "
+  "sigma = [1].");

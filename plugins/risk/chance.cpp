@@ -34,6 +34,7 @@ RAMPPI_RISK_PLUGIN(ChanceRisk, "chance",
   "Monte-Carlo probability of an unsafe rollout, for a chance constraint P(unsafe) <= delta "
   "(set the controller's C_u = delta). mode \"total\": rho = #{n : L_n > threshold} / N; "
   "mode \"any_step\" (default): rho = #{n : max_k l(x~^{m,n}_k) > threshold} / N, the "
-  "per-step peak of the risk cost (unscaled by B). Strict '>': a cost equal to the threshold "
-  "is safe. N = 0 gives 0. rho is in [0, 1], monotone in the costs, not "
-  "translation-equivariant; each estimate has standard error sqrt(rho (1 - rho) / N).");
+  "per-step peak of the running risk cost. \"total\" sees the costs after the variance "
+  "scaling B (the paper's (18)), so use variance_scale = 1 with it; the peaks are not "
+  "scaled. Strict '>': a cost equal to the threshold is safe. N = 0 gives 0. rho is in "
+  "[0, 1], monotone, not translation-equivariant; standard error sqrt(rho (1 - rho) / N).");

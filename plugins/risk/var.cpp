@@ -1,4 +1,4 @@
-// VaR_alpha: the empirical value at risk, the paper's (13) applied to the N risk costs of one
+// VaR_alpha: the empirical value at risk, the paper's (11) applied to the N risk costs of one
 // sample. With the sorted costs L_(1) <= ... <= L_(N), min{t : #{n : L_n <= t} >= alpha N}
 // is the order statistic L_(k) with k = ceil(alpha N), clamped to [1, N].
 #include <ramppi/plugin.hpp>
@@ -32,7 +32,7 @@ RAMPPI_PARAMS(ValueAtRisk,
                ramppi::open(0.0, 1.0)));
 
 RAMPPI_RISK_PLUGIN(ValueAtRisk, "var",
-  "Value at risk, the paper's (13) on the empirical distribution: VaR_alpha = L_(k), the k-th "
+  "Value at risk, the paper's (11) on the empirical distribution: VaR_alpha = L_(k), the k-th "
   "smallest of the N risk costs, k = ceil(alpha N) clamped to [1, N] (products within "
   "1e-6 + 2e-7 N of an integer count as that integer, against float rounding of alpha). Ties "
   "need no rule: L_(k) is a value, whichever tied sample holds it. N = 1 gives L_1; N = 0 "

@@ -281,9 +281,9 @@ TEST_CASE("none: always zero") {
 
 // ---- student_t -------------------------------------------------------------------------------
 
-TEST_CASE("student_t: variance scale^2 nu / (nu - 2) for nu > 2, real nu") {
+TEST_CASE("student_t: variance sigma^2 nu / (nu - 2) for nu > 2, real nu") {
   // E t^4 = 3 nu^2 / ((nu - 2)(nu - 4)) for nu > 4, so SE(var) = sqrt((E t^4 - var^2) / n)
-  // (scaled by scale^2); SE(mean) = sqrt(var / n).
+  // (times sigma^4); SE(mean) = sqrt(var / n).
   struct Case {
     double nu, scale;
   };
@@ -291,7 +291,7 @@ TEST_CASE("student_t: variance scale^2 nu / (nu - 2) for nu > 2, real nu") {
     CAPTURE(c.nu);
     CAPTURE(c.scale);
     const int dim = 3;
-    const auto w = draws(noise("student_t", "nu = " + std::to_string(c.nu) + "\nscale = [" +
+    const auto w = draws(noise("student_t", "nu = " + std::to_string(c.nu) + "\nsigma = [" +
                                                 std::to_string(c.scale) + "]", dim), dim);
     const Moments m = moments(w, dim);
     const double s2 = c.scale * c.scale;
@@ -319,7 +319,7 @@ TEST_CASE("student_t: P(|T| < 1) matches the t distribution, including nu < 2") 
 TEST_CASE("student_t: bad parameters are rejected") {
   using ramppi::ConfigError;
   CHECK_THROWS_WITH_AS(noise("student_t", "nu = 0.0", 6), doctest::Contains("nu"), ConfigError);
-  CHECK_THROWS_WITH_AS(noise("student_t", "scale = [1.0, 2.0]", 6), doctest::Contains("scale"), ConfigError);
+  CHECK_THROWS_WITH_AS(noise("student_t", "sigma = [1.0, 2.0]", 6), doctest::Contains("sigma"), ConfigError);
 }
 
 // ---- mixture ---------------------------------------------------------------------------------
@@ -408,6 +408,11 @@ TEST_CASE("contract: every noise plugin") {
       CAPTURE(dim);
       const auto inst = noise(name, "", dim);  // defaults must validate for any dim
       CHECK(std::string(inst.descriptor().doc).size() > 40);
+      // [disturbance] keeps `plugin` and `scale` (the framework's g) for itself
+      for (int i = 0; i < inst.descriptor().n_params; ++i) {
+        CHECK(std::string(inst.descriptor().params[i].name) != "plugin");
+        CHECK(std::string(inst.descriptor().params[i].name) != "scale");
+      }
       const auto a = draws(inst, dim, count, 3, 1, 2, 0, 4);
       for (float x : a) REQUIRE(std::isfinite(x));
       // bit for bit: same instance, a fresh instance

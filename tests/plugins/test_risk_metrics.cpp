@@ -407,6 +407,10 @@ TEST_CASE("contract: every risk plugin") {
     const RiskProperties& props = it->second;
     const auto inst = risk_plugin(name);  // defaults must validate
     CHECK(std::string(inst.descriptor().doc).size() > 40);
+    // [controller.risk] keeps these keys for the framework
+    for (int i = 0; i < inst.descriptor().n_params; ++i)
+      for (const char* reserved : {"plugin", "bound", "penalty", "variance_scale"})
+        CHECK(std::string(inst.descriptor().params[i].name) != reserved);
     CHECK(rho(inst, {}) == 0.f);
     for (int trial = 0; trial < 10; ++trial) {
       const int n = trial == 0 ? 1 : 1 + static_cast<int>(u01(g) * 400);

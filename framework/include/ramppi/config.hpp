@@ -37,6 +37,11 @@ struct ControllerSettings {
   float eta = 0.2f;             // fraction of zero-mean samples, in [0, 1) (paper: 0.2)
   unsigned long long seed = 1;  // seed of every random number of the controller
   bool shift = true;            // warm start: shift the mean sequence one step after use
+  // How eps^m_k is drawn. "white" (the paper): eps_k ~ N(0, Sigma_eps) independently per
+  // step. "integrated" (the authors' platform): eps_k = eps_{k-1} + xi_k dt_s with
+  // xi_k ~ N(0, Sigma_eps), i.e. Sigma_eps is the covariance of the control *rate* (1/s);
+  // perturbations then persist along the horizon, which finds sustained manoeuvres.
+  std::string exploration = "white";
   std::vector<float> control_cov;  // Sigma_eps, nu x nu row-major, symmetric positive definite
   std::vector<float> u_min, u_max;  // control limits, nu each, u_min < u_max
   std::vector<float> u_init;        // initial mean control, nu (default 0, clamped)
