@@ -8,6 +8,7 @@
 #include <cstring>
 #include <set>
 
+#include "library_location.hpp"
 #include "param_binding.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "toml_reader.hpp"
@@ -32,8 +33,16 @@ std::vector<fs::path> default_plugin_search_path() {
       start = end + 1;
     }
   }
-  out.emplace_back(RAMPPI_BUILD_PLUGIN_DIR);
-  out.emplace_back(RAMPPI_INSTALL_PLUGIN_DIR);
+  // Beside this library (a moved build or install tree), then where it was built/installed.
+  const fs::path lib = detail::framework_library_dir();
+  for (const fs::path& p : {lib / ".." / "plugins", lib / "ramppi" / "plugins", fs::path(RAMPPI_BUILD_PLUGIN_DIR),
+                            fs::path(RAMPPI_INSTALL_PLUGIN_DIR)}) {
+    std::error_code ec;
+    if (lib.empty() && p.is_relative()) continue;
+    const fs::path c = fs::weakly_canonical(p, ec);
+    if (std::find(out.begin(), out.end(), c) == out.end() && fs::is_directory(c, ec)) out.push_back(c);
+  }
+  if (out.empty()) out.emplace_back(RAMPPI_BUILD_PLUGIN_DIR);
   return out;
 }
 

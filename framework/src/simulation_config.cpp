@@ -97,6 +97,17 @@ SimulationConfig load_simulation_config(const std::filesystem::path& file,
   rr.require(r.stall_min_progress_m >= 0, "stall_min_progress_m", "must be >= 0");
   r.lap_lockout_s = static_cast<float>(rr.float_or("lap_lockout_s", r.lap_lockout_s));
   rr.require(r.lap_lockout_s >= 0, "lap_lockout_s", "must be >= 0");
+  r.max_progress_speed_mps =
+      static_cast<float>(rr.float_or("max_progress_speed_mps", r.max_progress_speed_mps));
+  rr.require(r.max_progress_speed_mps > 0, "max_progress_speed_mps",
+             "must be > 0 (m/s: a larger centreline progress per plant step is a jump)");
+  r.lap_tolerance = static_cast<float>(rr.float_or("lap_tolerance", r.lap_tolerance));
+  rr.require(r.lap_tolerance >= 0 && r.lap_tolerance < 0.5f, "lap_tolerance",
+             "must be in [0, 0.5) (a fraction of the track length)");
+  r.line_margin_m = static_cast<float>(rr.float_or("line_margin_m", r.line_margin_m));
+  rr.require(r.line_margin_m >= 0, "line_margin_m", "must be >= 0");
+  r.max_off_track_m = static_cast<float>(rr.float_or("max_off_track_m", r.max_off_track_m));
+  rr.require(r.max_off_track_m > 0, "max_off_track_m", "must be > 0");
   r.log_every = static_cast<int>(rr.int_or("log_every", r.log_every));
   rr.require(r.log_every >= 1, "log_every", "must be >= 1");
   rr.finish();

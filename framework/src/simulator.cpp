@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <numeric>
 
 #include "ramppi/sdk/philox.hpp"
@@ -45,13 +46,15 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   std::vector<float> iter_ms;
   bool in_obs = false, off = false;
   float s_prev = track ? track->exact(x[0], x[1]).s : 0.f;
-  double progress_total = 0;     // metres along the centreline since the start
-  int line_crossings = 0;        // completed laps, warm-up included
+  const float max_ds = r.max_progress_speed_mps * p.dt_s;
+  double progress_total = 0;     // metres along the centreline since the start, jumps excluded
+  double progress_at_cross = 0;  // progress_total at the last counted line crossing
+  int line_crossings = 0;        // counted crossings (laps ended), warm-up included
   float last_cross_t = -1e9f;
   float lap_start_t = 0;
   int scored_obstacle = 0, scored_boundary = 0;
   float scored_obs_time = 0, scored_bnd_time = 0;
-  std::vector<std::pair<float, double>> progress_hist;  // (t, progress_total), for stalls
+  std::deque<std::pair<float, double>> progress_hist;  // (t, progress_total), for stalls
   auto last_report = clock::now();
 
   for (long long step = 0; step < max_steps; ++step) {
@@ -78,7 +81,7 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       break;
     }
 
-    // Collisions: entries (rising edges) and time inside, per 0.01 s plant step.
+    // Collisions: entries (rising edges) and time inside, per plant step.
     bool now_obs = false;
     for (int i = 0; i < world.n_obstacles(); ++i) {
       const float* o = &world.obstacles[3 * i];
@@ -87,23 +90,39 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       now_obs |= d < 0;
     }
     bool now_off = false;
+    float wall_d = 0;
     if (track) {
       const TrackPoint tp = track->exact(x[0], x[1]);
+      wall_d = tp.d;
       now_off = tp.d < 0;
-      float ds = tp.s - s_prev;
+      const float raw = tp.s - s_prev;
+      float ds = raw;
       if (ds > 0.5f * track->length) ds -= track->length;
       if (ds < -0.5f * track->length) ds += track->length;
-      progress_total += ds;
       s_prev = tp.s;
-      const int laps_done = static_cast<int>(std::floor(progress_total / track->length));
-      if (laps_done > line_crossings && tn - last_cross_t >= r.lap_lockout_s) {
-        line_crossings = laps_done;
-        last_cross_t = tn;
-        if (line_crossings > r.warmup_laps) {
-          s.lap_times_s.push_back(tn - lap_start_t);
-          s.laps = static_cast<int>(s.lap_times_s.size());
+      if (std::fabs(ds) > max_ds) {
+        ++s.progress_jumps;  // through a wall into another part of the track: no progress
+      } else {
+        progress_total += ds;
+        const double since = progress_total - progress_at_cross;
+        // A forward crossing of the start/finish line: s wrapped from the end to the start.
+        if (raw < -0.5f * track->length && since >= 0.5 * track->length &&
+            tn - last_cross_t >= r.lap_lockout_s) {
+          ++line_crossings;
+          last_cross_t = tn;
+          if (line_crossings > r.warmup_laps) {
+            const bool valid = std::fabs(since - track->length) <= r.lap_tolerance * track->length &&
+                               tp.d >= -r.line_margin_m;
+            if (valid) {
+              s.lap_times_s.push_back(tn - lap_start_t);
+              s.laps = static_cast<int>(s.lap_times_s.size());
+            } else {
+              ++s.invalid_laps;
+            }
+          }
+          lap_start_t = tn;
+          progress_at_cross = progress_total;
         }
-        lap_start_t = tn;
       }
     }
     const bool scoring = !track || line_crossings >= r.warmup_laps;
@@ -127,16 +146,24 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       s.sim_time_s = tn;
       break;
     }
-    // Stall: too little progress (along the track, or towards nowhere: speed) in the window.
-    const double here = track ? progress_total : 0.0;
-    progress_hist.emplace_back(tn, track ? here : static_cast<double>(s.iterations));
+    if (track && wall_d < -r.max_off_track_m) {
+      s.failed = true;
+      s.failure = fmt::format("left the track: {:.2f} m outside the walls at ({:.2f}, {:.2f}), "
+                              "t = {:.2f} s", -wall_d, x[0], x[1], tn);
+      s.sim_time_s = tn;
+      break;
+    }
+    // Stall: too little progress along the track in the window.
+    const double here = progress_total;
+    if (track) progress_hist.emplace_back(tn, here);
     if (track && tn > r.stall_timeout_s) {
       while (progress_hist.size() > 1 && progress_hist.front().first < tn - r.stall_timeout_s)
-        progress_hist.erase(progress_hist.begin());
+        progress_hist.pop_front();
       if (here - progress_hist.front().second < r.stall_min_progress_m) {
         s.failed = true;
-        s.failure = fmt::format("no progress: less than {} m along the track in {} s (t = {:.2f} s)",
-                                r.stall_min_progress_m, r.stall_timeout_s, tn);
+        s.failure = fmt::format("no progress: less than {} m along the track in {} s (t = {:.2f} s, "
+                                "at ({:.2f}, {:.2f}))",
+                                r.stall_min_progress_m, r.stall_timeout_s, tn, x[0], x[1]);
         s.sim_time_s = tn;
         break;
       }
@@ -150,8 +177,11 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   }
   if (r.laps > 0 && track && s.laps < r.laps && !s.failed) {
     s.failed = true;
-    s.failure = fmt::format("only {} of {} laps in {} s", s.laps, r.laps, r.duration_s);
+    s.failure = fmt::format("only {} of {} laps in {} s{}", s.laps, r.laps, r.duration_s,
+                            s.invalid_laps ? fmt::format(" ({} invalid laps)", s.invalid_laps) : "");
   }
+  s.scored_obstacle_collisions = scored_obstacle;
+  s.scored_boundary_violations = scored_boundary;
   if (!s.lap_times_s.empty()) {
     const double mean = std::accumulate(s.lap_times_s.begin(), s.lap_times_s.end(), 0.0) /
                         s.lap_times_s.size();
@@ -162,15 +192,19 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
                            ? static_cast<float>(std::sqrt(var / (s.lap_times_s.size() - 1)))
                            : 0.f;
   }
-  if (track && s.laps > 0) {
-    s.collisions_per_lap = static_cast<float>(scored_obstacle + scored_boundary) / s.laps;
-    s.collision_time_per_lap_s = (scored_obs_time + scored_bnd_time) / s.laps;
+  if (track && s.laps + s.invalid_laps > 0) {
+    const int driven = s.laps + s.invalid_laps;
+    s.collisions_per_lap = static_cast<float>(scored_obstacle + scored_boundary) / driven;
+    s.collision_time_per_lap_s = (scored_obs_time + scored_bnd_time) / driven;
   } else if (!track) {
     s.collisions_per_lap = static_cast<float>(s.obstacle_collisions + s.boundary_violations);
   }
   if (!std::isfinite(s.min_obstacle_clearance_m)) s.min_obstacle_clearance_m = 0;
   s.iteration_ms_median = percentile(iter_ms, 0.5f);
   s.iteration_ms_p90 = percentile(iter_ms, 0.9f);
+  if (!iter_ms.empty())
+    s.iteration_ms_mean = static_cast<float>(
+        std::accumulate(iter_ms.begin(), iter_ms.end(), 0.0) / iter_ms.size());
   return s;
 }
 
@@ -186,20 +220,39 @@ std::string summary_json(const RunSummary& s, const std::string& config_file) {
     }
     return o;
   };
-  return fmt::format(
-      "{{\n  \"config\": \"{}\",\n  \"laps\": {},\n  \"lap_times_s\": [{}],\n"
-      "  \"lap_time_mean_s\": {:.4f},\n  \"lap_time_std_s\": {:.4f},\n"
-      "  \"collisions_per_lap\": {:.4f},\n  \"collision_time_per_lap_s\": {:.4f},\n"
-      "  \"obstacle_collisions\": {},\n  \"boundary_violations\": {},\n"
-      "  \"obstacle_time_s\": {:.3f},\n  \"boundary_time_s\": {:.3f},\n"
-      "  \"min_obstacle_clearance_m\": {:.4f},\n"
-      "  \"goal_reached\": {},\n  \"goal_time_s\": {:.3f},\n  \"failed\": {},\n"
-      "  \"failure\": \"{}\",\n  \"sim_time_s\": {:.3f},\n  \"iterations\": {},\n"
-      "  \"iteration_ms_median\": {:.4f},\n  \"iteration_ms_p90\": {:.4f}\n}}\n",
-      esc(config_file), s.laps, laps, s.lap_time_mean_s, s.lap_time_std_s, s.collisions_per_lap,
-      s.collision_time_per_lap_s, s.obstacle_collisions, s.boundary_violations, s.obstacle_time_s,
-      s.boundary_time_s, s.min_obstacle_clearance_m, s.goal_reached, s.goal_time_s, s.failed,
-      esc(s.failure), s.sim_time_s, s.iterations, s.iteration_ms_median, s.iteration_ms_p90);
+  std::string o = "{\n";
+  auto add = [&](const char* key, const std::string& value) {
+    o += fmt::format("{}  \"{}\": {}", o.size() > 2 ? ",\n" : "", key, value);
+  };
+  auto f = [](double v, int digits) {
+    return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("null");
+  };
+  add("config", "\"" + esc(config_file) + "\"");
+  add("laps", std::to_string(s.laps));
+  add("invalid_laps", std::to_string(s.invalid_laps));
+  add("lap_times_s", "[" + laps + "]");
+  add("lap_time_mean_s", f(s.lap_time_mean_s, 4));
+  add("lap_time_std_s", f(s.lap_time_std_s, 4));
+  add("collisions_per_lap", f(s.collisions_per_lap, 4));
+  add("collision_time_per_lap_s", f(s.collision_time_per_lap_s, 4));
+  add("obstacle_collisions", std::to_string(s.obstacle_collisions));
+  add("boundary_violations", std::to_string(s.boundary_violations));
+  add("scored_obstacle_collisions", std::to_string(s.scored_obstacle_collisions));
+  add("scored_boundary_violations", std::to_string(s.scored_boundary_violations));
+  add("obstacle_time_s", f(s.obstacle_time_s, 3));
+  add("boundary_time_s", f(s.boundary_time_s, 3));
+  add("progress_jumps", std::to_string(s.progress_jumps));
+  add("min_obstacle_clearance_m", f(s.min_obstacle_clearance_m, 4));
+  add("goal_reached", s.goal_reached ? "true" : "false");
+  add("goal_time_s", f(s.goal_time_s, 3));
+  add("failed", s.failed ? "true" : "false");
+  add("failure", "\"" + esc(s.failure) + "\"");
+  add("sim_time_s", f(s.sim_time_s, 3));
+  add("iterations", std::to_string(s.iterations));
+  add("iteration_ms_median", f(s.iteration_ms_median, 4));
+  add("iteration_ms_p90", f(s.iteration_ms_p90, 4));
+  add("iteration_ms_mean", f(s.iteration_ms_mean, 4));
+  return o + "\n}\n";
 }
 
 }  // namespace ramppi

@@ -673,6 +673,7 @@ TrackPoint Track::exact(float x, float y) const {
 }
 
 Track::Pose Track::pose_at(float s_query) const {
+  if (!index) return Pose{0.f, 0.f, 0.f};
   const Poly& c = index->centre;
   double sq = std::fmod(static_cast<double>(s_query), c.length);
   if (sq < 0) sq += c.length;
@@ -684,11 +685,14 @@ Track::Pose Track::pose_at(float s_query) const {
   Pose p;
   p.x = static_cast<float>(c.x[seg] + u * (c.x[j] - c.x[seg]));
   p.y = static_cast<float>(c.y[seg] + u * (c.y[j] - c.y[seg]));
-  p.heading = static_cast<float>(std::atan2(c.y[j] - c.y[seg], c.x[j] - c.x[seg]));
+  // The tangent of the smooth curve the points sample (vertex tangents interpolated).
+  p.heading = static_cast<float>(std::atan2(c.ty[seg] + u * (c.ty[j] - c.ty[seg]),
+                                            c.tx[seg] + u * (c.tx[j] - c.tx[seg])));
   return p;
 }
 
 std::vector<float> Track::boundary(bool left) const {
+  if (!index) return {};
   const bool w = index->has_wall;
   const Poly& ref = w ? index->wall : index->centre;
   const std::vector<double>& hw = w ? index->wall_hw : index->centre_hw;

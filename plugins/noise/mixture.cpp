@@ -157,5 +157,5 @@ RAMPPI_NOISE_PLUGIN(MixtureNoise, "mixture",
   "per step and rollout from gaussian (diagonal std), uniform (lo, hi), impulse (norm "
   "impulse_a, uniform direction over impulse_components, always a jump), student_t (nu, "
   "sigma) and none (0). Default: gaussian_weight = 1, others 0 (w ~ N(0, I)). E.g. "
-  "none_weight = 0.98, impulse_weight = 0.02 has the impulse plugin's distribution; gaussian_weight = 0.9, "
-  "impulse_weight = 0.1 is Gaussian noise with rare jumps.");
+  "gaussian_weight = 0, none_weight = 0.98, impulse_weight = 0.02 has the impulse plugin's "
+  "distribution; gaussian_weight = 0.9, impulse_weight = 0.1 is Gaussian noise with jumps.");

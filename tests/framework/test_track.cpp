@@ -210,6 +210,8 @@ TEST_CASE("grid query vs exact query at random points") {
     const Track t = load_track(track_file("paper_raceline.toml"));
     const GridErrors g = grid_vs_exact(t, 40000, true);
     CHECK(g.inside > 15000);
+    MESSAGE("racing line: " << g.skipped << " of " << g.inside
+                            << " inside points skipped at progress jumps");
     CHECK(g.skipped < g.inside / 50);
     CHECK(g.e < 2e-3);
     CHECK(g.d_near < 1e-3);

@@ -37,12 +37,18 @@ class Backend {
   // Copies the last iteration's diagnostics (may cost a device-to-host transfer).
   virtual void diagnostics(Diagnostics& out) = 0;
   virtual std::string name() const = 0;
+  // One line about the backend (device, compile time), for bench and logs.
+  virtual std::string info() const { return name(); }
 };
 
 std::unique_ptr<Backend> make_cpu_backend(const ControllerConfig& config);
 // Loads the CUDA backend module at run time; throws BackendError when there is no GPU,
 // driver or toolkit, with a message saying which.
 std::unique_ptr<Backend> make_cuda_backend(const ControllerConfig& config);
+// Generates and compiles (NVRTC, no GPU needed) the fused kernel the CUDA backend would run
+// for `config`, for architecture `arch` (e.g. "sm_90"). Returns the compiler log; throws
+// BackendError with the log when the device code does not compile or CUDA is not built.
+std::string cuda_compile_check(const ControllerConfig& config, const std::string& arch);
 
 class Controller {
  public:

@@ -7,7 +7,28 @@
 //   [plant]   dt_s, seed, initial_state, [plant.dynamics] (plugin + keys; default: the
 //             controller's [dynamics]), [plant.disturbance] (plugin, scale, keys; default none)
 //   [run]     duration_s, laps, warmup_laps, control_period_s, goal, goal_radius_m,
-//             stall_timeout_s, stall_min_progress_m, lap_lockout_s, log_every
+//             stall_timeout_s, stall_min_progress_m, lap_lockout_s, max_progress_speed_mps,
+//             lap_tolerance, line_margin_m, max_off_track_m, log_every
+//
+// Scoring on a track (docs/reproduction.md, "Scoring"):
+//   - progress is the centreline s of the plant's position, accumulated per plant step; a step
+//     whose |ds| exceeds max_progress_speed_mps * dt_s is a jump (the car crossed a wall into
+//     another part of the track: the nearest centreline point switched sections), counted in
+//     progress_jumps and adds no progress;
+//   - a lap ends at a forward crossing of the start/finish line (s wraps from the end to the
+//     start on a step that is not a jump), at least lap_lockout_s after the last one and after
+//     at least half a track length of progress (wiggles over the line are not laps); it is
+//     valid when the progress since the last crossing is within lap_tolerance of one track
+//     length (no part of the track skipped, none driven twice) and the car is at most
+//     line_margin_m outside the walls; otherwise it is an invalid lap: not scored, its time
+//     not in the lap times, but its collisions count;
+//   - the first warmup_laps crossings end the warm-up (not scored);
+//   - collisions: per plant step, entries (rising edges) into an obstacle and out of the track,
+//     and the time spent inside / outside; per lap = scored collisions / scored laps driven
+//     (valid + invalid);
+//   - failures end the run cleanly: no progress (stall_min_progress_m in stall_timeout_s),
+//     further than max_off_track_m outside the walls, a non-finite state, or too few laps in
+//     duration_s.
 #pragma once
 #include <filesystem>
 #include <functional>
@@ -38,6 +59,10 @@ struct RunSettings {
   float stall_timeout_s = 3.f;      // failure when progress over this window is below...
   float stall_min_progress_m = 0.05f;
   float lap_lockout_s = 1.f;        // ignore line crossings this soon after the last (authors)
+  float max_progress_speed_mps = 20.f;  // |ds| per plant step above this * dt_s is a jump
+  float lap_tolerance = 0.05f;      // a valid lap's progress is within this fraction of a length
+  float line_margin_m = 0.2f;       // a valid lap ends at most this far outside the walls
+  float max_off_track_m = 0.5f;     // failure when further than this outside the walls
   int log_every = 1;                // write every n-th plant step to log.csv
 };
 
@@ -52,13 +77,18 @@ SimulationConfig load_simulation_config(const std::filesystem::path& file,
                                         const ControllerConfig& controller);
 
 struct RunSummary {
-  int laps = 0;                      // scored laps completed
+  int laps = 0;                      // scored (valid) laps completed
+  int invalid_laps = 0;              // scored laps that skipped track (see the scoring notes)
+  int progress_jumps = 0;            // plant steps whose progress jumped (through a wall)
   std::vector<float> lap_times_s;
   float lap_time_mean_s = 0, lap_time_std_s = 0;
   int obstacle_collisions = 0;       // entries into an obstacle
   int boundary_violations = 0;       // exits from the track
   float obstacle_time_s = 0, boundary_time_s = 0;  // time spent inside / outside
-  float collisions_per_lap = 0;      // (obstacle entries + boundary exits) / scored laps
+  int scored_obstacle_collisions = 0;  // the same after the warm-up
+  int scored_boundary_violations = 0;
+  float collisions_per_lap = 0;      // scored (obstacle entries + boundary exits) / scored laps
+                                     // driven (laps + invalid_laps)
   float collision_time_per_lap_s = 0;
   bool goal_reached = false;
   float goal_time_s = 0;
@@ -66,7 +96,7 @@ struct RunSummary {
   std::string failure;               // why the run ended early
   float sim_time_s = 0;
   int iterations = 0;
-  float iteration_ms_median = 0, iteration_ms_p90 = 0;
+  float iteration_ms_median = 0, iteration_ms_p90 = 0, iteration_ms_mean = 0;
   float min_obstacle_clearance_m = 0;  // min over time of (distance to obstacle - radius)
 };
 

@@ -14,6 +14,12 @@ RAMPPI_HD inline float penalised_cost(float S, float rho, float bound, float pen
 }
 
 // Non-finite costs (a diverged rollout) get zero weight: they count as +infinity.
-RAMPPI_HD inline float finite_or_inf(float S) { return (S - S == 0.f) ? S : __builtin_huge_valf(); }
+RAMPPI_HD inline float finite_or_inf(float S) {
+#if defined(__CUDA_ARCH__)
+  return (S - S == 0.f) ? S : __int_as_float(0x7f800000);
+#else
+  return (S - S == 0.f) ? S : HUGE_VALF;
+#endif
+}
 
 }  // namespace ramppi

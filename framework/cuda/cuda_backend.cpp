@@ -1,0 +1,315 @@
+// The CUDA backend: the whole of Algorithm 1 on the device, fused at run time from the
+// plugins the config names (kernel_source.cpp -> NVRTC -> cubin, cached on disk).
+//
+// Per iteration: one host-to-device copy (the cost context holding x0), four kernels
+// (rollouts + risk stage, min, weights, finalize), one device-to-host copy (beta, sum w and
+// the control), one stream synchronisation. No allocation after construction.
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include "device/pipeline_settings.hpp"
+#include "driver_api.hpp"
+#include "jit.hpp"
+#include "kernel_source.hpp"
+#include "ramppi/controller.hpp"
+#include "ramppi/track.hpp"
+
+namespace ramppi::cuda {
+
+namespace {
+
+class DeviceBuffer {
+ public:
+  DeviceBuffer() = default;
+  explicit DeviceBuffer(size_t bytes) : bytes_(bytes) {
+    if (bytes) RAMPPI_CU(driver().cuMemAlloc(&ptr_, bytes));
+  }
+  DeviceBuffer(DeviceBuffer&& o) noexcept : ptr_(o.ptr_), bytes_(o.bytes_) { o.ptr_ = 0; }
+  DeviceBuffer& operator=(DeviceBuffer&& o) noexcept {
+    std::swap(ptr_, o.ptr_);
+    std::swap(bytes_, o.bytes_);
+    return *this;
+  }
+  ~DeviceBuffer() {
+    if (ptr_) driver().cuMemFree(ptr_);
+  }
+  CUdeviceptr get() const { return ptr_; }
+  size_t bytes() const { return bytes_; }
+
+ private:
+  CUdeviceptr ptr_ = 0;
+  size_t bytes_ = 0;
+};
+
+PipelineSettings make_settings(const ControllerConfig& c) {
+  const auto& s = c.settings;
+  PipelineSettings p{};
+  const int nu = c.control_dim();
+  p.M = s.samples;
+  p.N = c.risk.enabled ? s.rollouts : 0;
+  p.K = s.horizon;
+  p.with_mean = static_cast<int>(std::ceil((1.0 - s.eta) * s.samples - 1e-9));
+  p.integrated = s.exploration == "integrated";
+  p.shift = s.shift;
+  p.dt = s.dt_s;
+  p.lambda = s.lambda;
+  p.gamma = s.gamma;
+  p.bound = c.risk.bound;
+  p.penalty = c.risk.penalty;
+  p.variance_scale = c.risk.variance_scale;
+  p.seed = s.seed;
+  Eigen::MatrixXd S(nu, nu);
+  for (int i = 0; i < nu * nu; ++i) S(i / nu, i % nu) = s.control_cov[i];
+  const Eigen::MatrixXd L = S.llt().matrixL();
+  const Eigen::MatrixXd Si = S.inverse();
+  for (int i = 0; i < nu; ++i)
+    for (int j = 0; j < nu; ++j) {
+      p.chol[i * kMaxControlDim + j] = static_cast<float>(L(i, j));
+      p.sigma_inv[i * kMaxControlDim + j] = static_cast<float>(Si(i, j));
+    }
+  for (int j = 0; j < nu; ++j) {
+    p.u_min[j] = s.u_min[j];
+    p.u_max[j] = s.u_max[j];
+  }
+  for (int i = 0; i < c.state_dim(); ++i)
+    p.g[i] = c.disturbance.scale.empty() ? 1.f : c.disturbance.scale[i];
+  p.chunk = 1024;
+  p.blocks = (p.M + p.chunk - 1) / p.chunk;
+  return p;
+}
+
+class CudaBackend final : public Backend {
+ public:
+  explicit CudaBackend(const ControllerConfig& c) : c_(c), set_(make_settings(c)) {
+    const Driver& d = driver();
+    const auto t0 = std::chrono::steady_clock::now();
+    RAMPPI_CU(d.cuDeviceGet(&dev_, 0));
+    int major = 0, minor = 0, smem_optin = 0;
+    RAMPPI_CU(d.cuDeviceGetAttribute(&major, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MAJOR, dev_));
+    RAMPPI_CU(d.cuDeviceGetAttribute(&minor, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MINOR, dev_));
+    RAMPPI_CU(d.cuDeviceGetAttribute(&smem_optin, CU_DEVICE_ATTRIBUTE_MAX_SHARED_MEMORY_PER_BLOCK_OPTIN, dev_));
+    char name[256] = {0};
+    RAMPPI_CU(d.cuDeviceGetName(name, sizeof name, dev_));
+    device_name_ = name;
+    RAMPPI_CU(d.cuDevicePrimaryCtxRetain(&ctx_, dev_));
+    RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
+
+    const int M = set_.M, N = set_.N, K = set_.K, nu = c.control_dim();
+    threads_ = std::min(512, (N + 1 + 31) / 32 * 32);
+    smem_ = static_cast<size_t>(K * nu + 3 * N + 36) * 4;
+    if (N > 0 && smem_ > static_cast<size_t>(smem_optin))
+      throw BackendError(fmt::format(
+          "controller.rollouts = {} needs {} KB of shared memory per block on the GPU, the device "
+          "offers {} KB: lower rollouts (at most about {})",
+          N, smem_ / 1024, smem_optin / 1024, (smem_optin / 4 - K * nu - 36) / 3));
+
+    FusedSource src = generate_fused_source(c);
+    JitOptions opt;
+    opt.arch = fmt::format("sm_{}{}", major, minor);
+    JitResult jit = compile_fused(src.source, src.plugins, opt);
+    jit_ms_ = jit.compile_ms;
+    jit_cached_ = jit.from_cache;
+    RAMPPI_CU(d.cuModuleLoadData(&module_, jit.cubin.data()));
+    RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel" : "ramppi_mppi_kernel"));
+    RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
+    RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
+    RAMPPI_CU(d.cuModuleGetFunction(&k_final_, module_, "ramppi_finalize_kernel"));
+    if (N > 0 && smem_ > 48 * 1024)
+      RAMPPI_CU(d.cuFuncSetAttribute(k_main_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(smem_)));
+    upload_global("ramppi_settings", &set_, sizeof set_);
+    upload_global("ramppi_params", src.params.data(), src.params.size());
+
+    // The world: track grid and obstacles, once.
+    const WorldData& w = *c.world;
+    World dw{};
+    if (w.track) {
+      grid_ = DeviceBuffer(w.track->grid.size() * sizeof(float));
+      RAMPPI_CU(d.cuMemcpyHtoD(grid_.get(), w.track->grid.data(), grid_.bytes()));
+      dw.track = w.track->view();
+      dw.track.grid = reinterpret_cast<const float*>(grid_.get());
+    }
+    if (!w.obstacles.empty()) {
+      obstacles_ = DeviceBuffer(w.obstacles.size() * sizeof(float));
+      RAMPPI_CU(d.cuMemcpyHtoD(obstacles_.get(), w.obstacles.data(), obstacles_.bytes()));
+      dw.obstacles = reinterpret_cast<const float*>(obstacles_.get());
+      dw.n_obstacles = w.n_obstacles();
+    }
+    RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_ctx_), sizeof(CostContext)));
+    RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_out_), sizeof(float) * (2 + kMaxControlDim)));
+    *h_ctx_ = CostContext{};
+    h_ctx_->world = dw;
+    h_ctx_->state_dim = c.state_dim();
+    h_ctx_->dt = c.settings.dt_s;
+
+    const size_t knu = static_cast<size_t>(K) * nu;
+    d_ctx_ = DeviceBuffer(sizeof(CostContext));
+    d_V_ = DeviceBuffer(knu * 4);
+    d_Vplus_ = DeviceBuffer(knu * 4);
+    d_U_ = DeviceBuffer(knu * M * 4);
+    d_S_ = DeviceBuffer(M * 4ull);
+    d_rho_ = DeviceBuffer(M * 4ull);
+    d_St_ = DeviceBuffer(M * 4ull);
+    d_w_ = DeviceBuffer(M * 4ull);
+    d_pmin_ = DeviceBuffer(set_.blocks * 4ull);
+    d_pw_ = DeviceBuffer(set_.blocks * 4ull);
+    d_pwu_ = DeviceBuffer(set_.blocks * knu * 4);
+    d_out_ = DeviceBuffer((2 + kMaxControlDim) * 4);
+    RAMPPI_CU(d.cuStreamCreate(&stream_, CU_STREAM_NON_BLOCKING));
+    std::vector<float> zeros(M, 0.f);
+    RAMPPI_CU(d.cuMemcpyHtoD(d_rho_.get(), zeros.data(), M * 4ull));
+    std::vector<float> v(knu);
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < nu; ++j) v[k * nu + j] = c.settings.u_init[j];
+    reset(v);
+    setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  ~CudaBackend() override {
+    const Driver& d = driver();
+    if (stream_) d.cuStreamDestroy(stream_);
+    if (h_ctx_) d.cuMemFreeHost(h_ctx_);
+    if (h_out_) d.cuMemFreeHost(h_out_);
+    // The module stays loaded with the primary context until process exit (anchors.md).
+  }
+
+  std::string name() const override { return "cuda"; }
+  std::string info() const override {
+    return fmt::format("cuda on {}: fused kernel {} in {:.1f} ms, backend ready in {:.1f} ms",
+                       device_name_, jit_cached_ ? "loaded from the cache" : "JIT-compiled",
+                       jit_ms_, setup_ms_);
+  }
+
+  void reset(std::span<const float> v) override {
+    RAMPPI_CU(driver().cuMemcpyHtoD(d_V_.get(), v.data(), v.size() * 4));
+  }
+
+  void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) override {
+    const Driver& d = driver();
+    RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
+    std::copy(x0.begin(), x0.end(), h_ctx_->x0);
+    RAMPPI_CU(d.cuMemcpyHtoDAsync(d_ctx_.get(), h_ctx_, sizeof(CostContext), stream_));
+    CUdeviceptr ctx = d_ctx_.get(), V = d_V_.get(), U = d_U_.get(), S = d_S_.get(),
+                rho = d_rho_.get(), St = d_St_.get(), w = d_w_.get(), pmin = d_pmin_.get(),
+                pw = d_pw_.get(), pwu = d_pwu_.get(), Vp = d_Vplus_.get(), out = d_out_.get();
+    if (set_.N > 0) {
+      void* args[] = {&ctx, &V, &U, &S, &rho, &St, &iteration};
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
+                                 stream_, args, nullptr));
+    } else {
+      void* args[] = {&ctx, &V, &U, &S, &St, &iteration};
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
+    }
+    {
+      void* args[] = {&St, &pmin};
+      RAMPPI_CU(d.cuLaunchKernel(k_min_, set_.blocks, 1, 1, 256, 1, 1, 0, stream_, args, nullptr));
+    }
+    {
+      void* args[] = {&St, &U, &pmin, &w, &pw, &pwu};
+      RAMPPI_CU(d.cuLaunchKernel(k_weights_, set_.blocks, 1, 1, 256, 1, 1, set_.chunk * 4, stream_,
+                                 args, nullptr));
+    }
+    {
+      void* args[] = {&pmin, &pw, &pwu, &V, &Vp, &out};
+      RAMPPI_CU(d.cuLaunchKernel(k_final_, 1, 1, 1, 256, 1, 1, 0, stream_, args, nullptr));
+    }
+    const int nu = c_.control_dim();
+    RAMPPI_CU(d.cuMemcpyDtoHAsync(h_out_, out, sizeof(float) * (2 + nu), stream_));
+    RAMPPI_CU(d.cuStreamSynchronize(stream_));
+    for (int j = 0; j < nu; ++j) u0[j] = h_out_[2 + j];
+  }
+
+  void diagnostics(Diagnostics& out) override {
+    const Driver& d = driver();
+    const int M = set_.M, K = set_.K, nu = c_.control_dim();
+    auto get = [&](const DeviceBuffer& b, std::vector<float>& v, size_t n) {
+      v.resize(n);
+      RAMPPI_CU(d.cuMemcpyDtoH(v.data(), b.get(), n * 4));
+    };
+    get(d_S_, out.cost, M);
+    get(d_rho_, out.risk, M);
+    get(d_St_, out.total_cost, M);
+    get(d_w_, out.weights, M);
+    get(d_Vplus_, out.mean_sequence, static_cast<size_t>(K) * nu);
+    std::vector<float> u;
+    get(d_U_, u, static_cast<size_t>(K) * nu * M);
+    out.controls.resize(u.size());
+    for (int i = 0; i < K * nu; ++i)
+      for (int m = 0; m < M; ++m) out.controls[static_cast<size_t>(m) * K * nu + i] = u[static_cast<size_t>(i) * M + m];
+    out.min_cost = h_out_[0];
+    const float total = h_out_[1];
+    out.degenerate = !(total > 0.f);
+    for (float& w : out.weights) w = total > 0.f ? w / total : 0.f;
+    out.penalised = 0;
+    for (int m = 0; m < M; ++m) out.penalised += set_.N > 0 && out.risk[m] > set_.bound;
+  }
+
+ private:
+  void upload_global(const char* name, const void* data, size_t bytes) {
+    CUdeviceptr p;
+    size_t size = 0;
+    RAMPPI_CU(driver().cuModuleGetGlobal(&p, &size, module_, name));
+    if (size < bytes)
+      throw BackendError(fmt::format("fused module: {} holds {} bytes, {} needed", name, size, bytes));
+    RAMPPI_CU(driver().cuMemcpyHtoD(p, data, bytes));
+  }
+
+  const ControllerConfig& c_;
+  PipelineSettings set_;
+  CUdevice dev_ = 0;
+  CUcontext ctx_ = nullptr;
+  CUmodule module_ = nullptr;
+  CUfunction k_main_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr, k_final_ = nullptr;
+  CUstream stream_ = nullptr;
+  int threads_ = 128;
+  size_t smem_ = 0;
+  DeviceBuffer grid_, obstacles_, d_ctx_, d_V_, d_Vplus_, d_U_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
+      d_pw_, d_pwu_, d_out_;
+  CostContext* h_ctx_ = nullptr;
+  float* h_out_ = nullptr;
+  std::string device_name_;
+  double jit_ms_ = 0, setup_ms_ = 0;
+  bool jit_cached_ = false;
+};
+
+void copy_message(const std::string& m, char* err, size_t len) {
+  if (len == 0) return;
+  const size_t n = std::min(len - 1, m.size());
+  std::memcpy(err, m.data(), n);
+  err[n] = '\0';
+}
+
+}  // namespace
+}  // namespace ramppi::cuda
+
+extern "C" __attribute__((visibility("default"))) ramppi::Backend* ramppi_make_cuda_backend(
+    const ramppi::ControllerConfig* config, char* err, size_t len) {
+  try {
+    return new ramppi::cuda::CudaBackend(*config);
+  } catch (const std::exception& e) {
+    ramppi::cuda::copy_message(e.what(), err, len);
+    return nullptr;
+  }
+}
+
+extern "C" __attribute__((visibility("default"))) int ramppi_cuda_compile_check(
+    const ramppi::ControllerConfig* config, const char* arch, char* log, size_t len) {
+  try {
+    auto src = ramppi::cuda::generate_fused_source(*config);
+    ramppi::cuda::JitOptions o;
+    o.arch = arch;
+    o.use_cache = false;
+    auto r = ramppi::cuda::compile_fused(src.source, src.plugins, o);
+    ramppi::cuda::copy_message(r.log, log, len);
+    return 1;
+  } catch (const std::exception& e) {
+    ramppi::cuda::copy_message(e.what(), log, len);
+    return 0;
+  }
+}

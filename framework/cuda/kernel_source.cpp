@@ -1,0 +1,120 @@
+#include "kernel_source.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <set>
+
+namespace ramppi::cuda {
+
+namespace {
+
+struct Blob {
+  std::vector<unsigned char> bytes;
+  // Appends one instance's parameters (16-byte aligned); returns its offset.
+  size_t add(const PluginInstance& p) {
+    const size_t off = (bytes.size() + 15) / 16 * 16;
+    bytes.resize(off + std::max<size_t>(p.params_size(), 1));
+    std::copy_n(static_cast<const unsigned char*>(p.params()), p.params_size(), bytes.data() + off);
+    return off;
+  }
+};
+
+std::string params_ref(const PluginInstance& p, size_t offset) {
+  return fmt::format("(*reinterpret_cast<const {0}::Params*>(ramppi_params + {1}))",
+                     p.descriptor().device_type, offset);
+}
+
+std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool terminal) {
+  std::string body = "  float q = 0.f;\n";
+  for (const CostTerm& t : terms)
+    body += fmt::format("  q += {:#.9g}f * {}::cost({}, ctx, x, {}, k);\n", t.weight,
+                        t.plugin.descriptor().device_type, params_ref(t.plugin, blob.add(t.plugin)),
+                        terminal ? "nullptr" : "u");
+  return body + "  return q;\n";
+}
+
+}  // namespace
+
+FusedSource generate_fused_source(const ControllerConfig& c) {
+  FusedSource out;
+  Blob blob;
+  const auto& dyn = *c.dynamics.descriptor().dynamics;
+  std::string s;
+  s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";
+  s += fmt::format("#define RAMPPI_NX {}\n#define RAMPPI_NU {}\n", dyn.state_dim, dyn.control_dim);
+  s += "#include \"hd.hpp\"\n#include \"philox.hpp\"\n#include \"world.hpp\"\n"
+       "#include \"integrators.hpp\"\n#include \"risk_stage.hpp\"\n#include \"block_samples.cuh\"\n"
+       "#include \"pipeline_settings.hpp\"\n";
+
+  // Each plugin's math, once per type.
+  std::set<std::string> seen;
+  std::vector<const PluginInstance*> all = {&c.dynamics};
+  for (const auto* list : {&c.running, &c.terminal, &c.risk_costs})
+    for (const CostTerm& t : *list) all.push_back(&t.plugin);
+  const bool risk = c.risk.enabled;
+  if (risk) {
+    all.push_back(&c.disturbance.noise);
+    all.push_back(&c.risk_metric);
+  }
+  for (const PluginInstance* p : all) {
+    const PluginDescriptor& d = p->descriptor();
+    if (!seen.insert(d.device_type).second) continue;
+    if (!out.plugins.empty()) out.plugins += ", ";
+    out.plugins += d.name;
+    s += fmt::format("#line 1 \"plugin {} ({})\"\n{}\n", d.name, p->file().filename().string(),
+                     d.device_source);
+  }
+  s += "#line 1 \"ramppi generated hooks\"\n";
+
+  const std::string dyn_params = params_ref(c.dynamics, blob.add(c.dynamics));
+  std::string hooks;
+  hooks += fmt::format(
+      "__device__ __forceinline__ void hook_step(const float* x, const float* u, float dt, float* xn) {{\n"
+      "  {}::step({}, x, u, dt, xn);\n}}\n",
+      c.dynamics.descriptor().device_type, dyn_params);
+  if (dyn.has_custom_disturbed_step)
+    hooks += fmt::format(
+        "__device__ __forceinline__ void hook_disturbed_step(const float* x, const float* u, const float* w, "
+        "const float* g, float dt, float* xn) {{\n  {}::disturbed_step({}, x, u, w, g, dt, xn);\n}}\n",
+        c.dynamics.descriptor().device_type, dyn_params);
+  else
+    hooks += fmt::format(
+        "__device__ __forceinline__ void hook_disturbed_step(const float* x, const float* u, const float* w, "
+        "const float* g, float dt, float* xn) {{\n  {}::step({}, x, u, dt, xn);\n"
+        "  for (int i = 0; i < RAMPPI_NX; ++i) xn[i] += g[i] * w[i];\n}}\n",
+        c.dynamics.descriptor().device_type, dyn_params);
+  hooks += "__device__ __forceinline__ float hook_running(const ramppi::CostContext& ctx, const float* x, "
+           "const float* u, int k) {\n" + cost_sum(c.running, blob, false) + "}\n";
+  hooks += "__device__ __forceinline__ float hook_terminal(const ramppi::CostContext& ctx, const float* x, "
+           "int k) {\n" + cost_sum(c.terminal, blob, true) + "}\n";
+  if (risk) {
+    hooks += "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext& ctx, const float* x, "
+             "const float* u, int k) {\n" + cost_sum(c.risk_costs, blob, false) + "}\n";
+    hooks += fmt::format(
+        "__device__ __forceinline__ void hook_noise(ramppi::RngStream& rng, float* w) {{\n"
+        "  {}::sample({}, rng, RAMPPI_NX, w);\n}}\n",
+        c.disturbance.noise.descriptor().device_type, params_ref(c.disturbance.noise, blob.add(c.disturbance.noise)));
+    hooks += fmt::format(
+        "__device__ __forceinline__ float hook_risk(const ramppi::BlockSamples& s) {{\n"
+        "  return {}::evaluate({}, s);\n}}\n",
+        c.risk_metric.descriptor().device_type, params_ref(c.risk_metric, blob.add(c.risk_metric)));
+  } else {
+    hooks += "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext&, const float*, "
+             "const float*, int) { return 0.f; }\n"
+             "__device__ __forceinline__ void hook_noise(ramppi::RngStream&, float* w) {\n"
+             "  for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;\n}\n"
+             "__device__ __forceinline__ float hook_risk(const ramppi::BlockSamples&) { return 0.f; }\n";
+  }
+  const size_t blob_size = std::max<size_t>((blob.bytes.size() + 15) / 16 * 16, 16);
+  s += fmt::format("__constant__ __align__(16) unsigned char ramppi_params[{}];\n", blob_size);
+  s += "__constant__ ramppi::PipelineSettings ramppi_settings;\n";
+  s += hooks;
+  s += "#include \"pipeline.cuh\"\n";
+  blob.bytes.resize(blob_size);
+  out.source = std::move(s);
+  out.params = std::move(blob.bytes);
+  return out;
+}
+
+}  // namespace ramppi::cuda

@@ -1,0 +1,64 @@
+// Studies: a grid of closed-loop runs over config keys, run in parallel, resumable, with
+// one results.csv row per run and a table aggregated over seeds (docs/studies.md).
+//
+// A study file (TOML):
+//   [study]
+//   base = "../race.toml"       # the config every point starts from (relative to this file)
+//   seeds = [1, 2, 3]           # each point runs once per seed
+//   seed_keys = ["plant.seed", "controller.seed"]   # the keys a seed sets (default these two)
+//   laps = 20                   # run.laps of every point (optional)
+//   workers = 0                 # points run at once (0 = hardware threads); each point's
+//                               # controller gets controller.threads = 1 unless [set] says
+//   baseline_total_trajectories = true   # plain-MPPI points (risk = false) get M x N samples
+//   [set]                       # overrides applied to every point: "controller.backend" = "cuda"
+//   [grid]                      # axes: dotted key = [values]; the cartesian product is run
+//   "controller.risk.alpha" = [0.3, 0.5, 0.7]
+//   risk = [true, false]        # the study's own key: false = plain MPPI (the risk stage off)
+//   [variants.<axis>]           # named override sets, one axis: name = { "key" = value, ... }
+//   mppi = { risk = false }
+//
+// Keys are dotted paths into the config ("cost.1.weight" indexes [[cost]]); the value replaces
+// what is there (a table value replaces the whole table). Nested tables are flattened to dotted
+// paths until a key that itself contains a dot.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "simulator.hpp"
+#include "world_data.hpp"
+
+namespace ramppi {
+
+// world.json: the track's centreline, walls, start/finish line and the obstacles, for plots.
+std::string world_json(const WorldData& world);
+
+// One closed-loop run of a config file into `out`: summary.json, log.csv, world.json.
+// `progress` as Simulator::run's. Returns the summary.
+struct RunFiles {
+  bool write_log = true;
+  int threads = -1;  // override controller.threads (-1 = as configured)
+};
+RunSummary run_config(const std::filesystem::path& config, const std::filesystem::path& out,
+                      const RunFiles& files = {},
+                      const std::function<void(const RunSummary&)>& progress = {});
+
+struct StudyOptions {
+  std::filesystem::path file, out;
+  int workers = -1;                // -1 = the study's
+  int laps = -1;                   // -1 = the study's
+  std::vector<std::string> sets;   // "key=value" (value TOML, or a bare string)
+  std::vector<long long> seeds;    // empty = the study's
+  bool dry_run = false;            // list the points, run nothing
+  bool quiet = false;              // no progress line
+};
+
+// Runs (or resumes) a study; prints one line per finished point and the aggregated table.
+// Returns the number of failed runs (0 = all ran and none failed).
+int run_study(const StudyOptions& options);
+
+// Re-aggregates DIR/results.csv (the table run_study prints at the end).
+std::string study_table(const std::filesystem::path& dir);
+
+}  // namespace ramppi

@@ -1,0 +1,106 @@
+// CPU and GPU backends agree sample by sample (same counter-based random numbers, same
+// plugin source): per-sample costs S, risk values rho, the sampled controls and the control.
+// Runs on a GPU; without one every case prints SKIPPED and passes.
+//
+// Tolerances: the random bits are identical; normal() goes through logf/sinf/cosf, which
+// differ by 1-2 ulp between glibc and CUDA (measured, docs/benchmarks.md), and reductions
+// run in another order (double on the CPU, a float tree on the GPU). So: controls U within
+// 1e-5, S and rho within 1e-3 relative (plus 1e-4 absolute) for sums over short horizons of
+// well-conditioned models, counts (chance) within 2/N, and the control within 2e-2.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "cuda_test_configs.hpp"
+#include "ramppi/controller.hpp"
+
+namespace {
+
+bool gpu_available(std::string& why) {
+  static int state = -1;
+  static std::string reason;
+  if (state < 0) {
+    try {
+      auto cfg = ramppi::parse_controller_config(ramppi::test::cuda_configs().front().second, "probe");
+      cfg.settings.backend = "cuda";
+      ramppi::Controller c(std::move(cfg));
+      state = 1;
+    } catch (const ramppi::BackendError& e) {
+      state = 0;
+      reason = e.what();
+    }
+  }
+  why = reason;
+  return state == 1;
+}
+
+float rel(float a, float b) { return std::abs(a - b) / std::max({1.f, std::abs(a), std::abs(b)}); }
+
+}  // namespace
+
+TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+    CAPTURE(name);
+    auto cpu_cfg = ramppi::parse_controller_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+    auto gpu_cfg = ramppi::parse_controller_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+    gpu_cfg.settings.backend = "cuda";
+    const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
+    const bool counting = name.rfind("chance", 0) == 0;
+    ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
+    std::vector<float> x(cpu.state_dim(), 0.f);
+    if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+    if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
+    for (int it = 0; it < 3; ++it) {
+      const auto uc = cpu.compute(x), ug = gpu.compute(x);
+      const auto& dc = cpu.diagnostics();
+      const auto& dg = gpu.diagnostics();
+      float du = 0, dS = 0, drho = 0, dctl = 0;
+      for (size_t i = 0; i < dc.controls.size(); ++i) du = std::max(du, std::abs(dc.controls[i] - dg.controls[i]));
+      for (size_t m = 0; m < dc.cost.size(); ++m) {
+        dS = std::max(dS, rel(dc.cost[m], dg.cost[m]));
+        drho = std::max(drho, counting ? std::abs(dc.risk[m] - dg.risk[m]) : rel(dc.risk[m], dg.risk[m]));
+      }
+      for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
+      CAPTURE(it);
+      CAPTURE(du);
+      CAPTURE(dS);
+      CAPTURE(drho);
+      CAPTURE(dctl);
+      CHECK(du <= 1e-5f);
+      CHECK(dS <= 1e-3f);
+      if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
+      CHECK(dctl <= 2e-2f);
+      MESSAGE(name << " it " << it << ": max |dU| " << du << ", rel dS " << dS << ", drho " << drho << ", |du0| " << dctl);
+    }
+  }
+}
+
+TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  std::string text = ramppi::test::cuda_configs().front().second;
+  text.replace(text.find("rollouts = 64"), 13, "rollouts = 0");
+  text.replace(text.find("samples = 256"), 13, "samples = 5000");  // several update blocks, a ragged tail
+  auto a = ramppi::parse_controller_config(text, "mppi");
+  auto b = ramppi::parse_controller_config(text, "mppi");
+  b.settings.backend = "cuda";
+  ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
+  const std::vector<float> x = {0, 0, 0, 0};
+  const auto uc = cpu.compute(x), ug = gpu.compute(x);
+  for (size_t j = 0; j < uc.size(); ++j) CHECK(std::abs(uc[j] - ug[j]) <= 2e-2f);
+  const auto& dc = cpu.diagnostics();
+  const auto& dg = gpu.diagnostics();
+  CHECK(dg.min_cost == doctest::Approx(dc.min_cost).epsilon(1e-4));
+  double sw = 0;
+  for (float w : dg.weights) sw += w;
+  CHECK(sw == doctest::Approx(1.0).epsilon(1e-4));
+}
