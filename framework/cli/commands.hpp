@@ -20,5 +20,15 @@ struct BenchOptions {
   int samples = 0, rollouts = -1;
 };
 int cmd_bench(const BenchOptions& o);
+struct StudyCliOptions {
+  std::string file, out;
+  int workers = -1, laps = -1;
+  std::vector<std::string> sets;
+  std::vector<long long> seeds;
+  bool dry_run = false, quiet = false, no_plot = false;
+};
+int cmd_study(const StudyCliOptions& o);
+int cmd_plot(const std::string& dir);
+std::string find_python();  // a python3 with matplotlib, or ""
 
 }  // namespace ramppi::cli

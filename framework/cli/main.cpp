@@ -42,6 +42,24 @@ int main(int argc, char** argv) {
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
 
+  StudyCliOptions so;
+  auto* study = app.add_subcommand(
+      "study", "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots");
+  study->add_option("study", so.file, "Study file (TOML, docs/studies.md)")->required();
+  study->add_option("--out", so.out, "Output folder (points already finished there are kept)")->required();
+  study->add_option("--workers", so.workers, "Runs at once (default: the study's, else all cores)")
+      ->check(CLI::PositiveNumber);
+  study->add_option("--laps", so.laps, "Override the study's laps")->check(CLI::PositiveNumber);
+  study->add_option("--seeds", so.seeds, "Override the study's seeds")->delimiter(',');
+  study->add_option("--set", so.sets, "key=value override for every point (e.g. controller.backend=cuda)");
+  study->add_flag("--dry-run", so.dry_run, "List the points, run nothing");
+  study->add_flag("--no-plot", so.no_plot, "Do not draw the plots at the end");
+  study->add_flag("--quiet", so.quiet, "No progress line");
+
+  std::string plot_dir;
+  auto* plot = app.add_subcommand("plot", "Draw the PNG plots of a study or run folder (matplotlib)");
+  plot->add_option("dir", plot_dir, "The --out folder of `ramppi study` or `ramppi run`")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -52,6 +70,8 @@ int main(int argc, char** argv) {
     if (*validate) return cmd_validate(vconfig);
     if (*run) return cmd_run(ro);
     if (*bench) return cmd_bench(bo);
+    if (*study) return cmd_study(so);
+    if (*plot) return cmd_plot(plot_dir);
   } catch (const ramppi::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

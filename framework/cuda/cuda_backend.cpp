@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include "device/pipeline_settings.hpp"
@@ -113,6 +114,7 @@ class CudaBackend final : public Backend {
     FusedSource src = generate_fused_source(c);
     JitOptions opt;
     opt.arch = fmt::format("sm_{}{}", major, minor);
+    opt.fast_math = c.settings.cuda_fast_math;
     JitResult jit = compile_fused(src.source, src.plugins, opt);
     jit_ms_ = jit.compile_ms;
     jit_cached_ = jit.from_cache;
@@ -141,15 +143,15 @@ class CudaBackend final : public Backend {
       dw.obstacles = reinterpret_cast<const float*>(obstacles_.get());
       dw.n_obstacles = w.n_obstacles();
     }
-    RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_ctx_), sizeof(CostContext)));
+    RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_in_), sizeof(IterationInput)));
     RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_out_), sizeof(float) * (2 + kMaxControlDim)));
-    *h_ctx_ = CostContext{};
-    h_ctx_->world = dw;
-    h_ctx_->state_dim = c.state_dim();
-    h_ctx_->dt = c.settings.dt_s;
+    *h_in_ = IterationInput{};
+    h_in_->ctx.world = dw;
+    h_in_->ctx.state_dim = c.state_dim();
+    h_in_->ctx.dt = c.settings.dt_s;
 
     const size_t knu = static_cast<size_t>(K) * nu;
-    d_ctx_ = DeviceBuffer(sizeof(CostContext));
+    d_in_ = DeviceBuffer(sizeof(IterationInput));
     d_V_ = DeviceBuffer(knu * 4);
     d_Vplus_ = DeviceBuffer(knu * 4);
     d_U_ = DeviceBuffer(knu * M * 4);
@@ -168,13 +170,21 @@ class CudaBackend final : public Backend {
     for (int k = 0; k < K; ++k)
       for (int j = 0; j < nu; ++j) v[k * nu + j] = c.settings.u_init[j];
     reset(v);
+    profile_ = std::getenv("RAMPPI_CUDA_PROFILE") != nullptr;
+    if (profile_)
+      for (auto& e : events_) RAMPPI_CU(d.cuEventCreate(&e, CU_EVENT_DEFAULT));
     setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
 
   ~CudaBackend() override {
     const Driver& d = driver();
     if (stream_) d.cuStreamDestroy(stream_);
-    if (h_ctx_) d.cuMemFreeHost(h_ctx_);
+    if (h_in_) d.cuMemFreeHost(h_in_);
+    if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
+    if (profile_ && profiled_ > 0)
+      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}, min {:.4f}, "
+                 "weights {:.4f}, finalize {:.4f}\n", profiled_, prof_ms_[0] / profiled_,
+                 prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
     // The module stays loaded with the primary context until process exit (anchors.md).
   }
@@ -193,36 +203,31 @@ class CudaBackend final : public Backend {
   void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) override {
     const Driver& d = driver();
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
-    std::copy(x0.begin(), x0.end(), h_ctx_->x0);
-    RAMPPI_CU(d.cuMemcpyHtoDAsync(d_ctx_.get(), h_ctx_, sizeof(CostContext), stream_));
-    CUdeviceptr ctx = d_ctx_.get(), V = d_V_.get(), U = d_U_.get(), S = d_S_.get(),
-                rho = d_rho_.get(), St = d_St_.get(), w = d_w_.get(), pmin = d_pmin_.get(),
-                pw = d_pw_.get(), pwu = d_pwu_.get(), Vp = d_Vplus_.get(), out = d_out_.get();
-    if (set_.N > 0) {
-      void* args[] = {&ctx, &V, &U, &S, &rho, &St, &iteration};
-      RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
-                                 stream_, args, nullptr));
+    std::copy(x0.begin(), x0.end(), h_in_->ctx.x0);
+    h_in_->iteration = iteration;
+    if (profile_) {
+      enqueue(true);
+      RAMPPI_CU(d.cuStreamSynchronize(stream_));
+      float ms;
+      for (int i = 0; i < 4; ++i) {
+        RAMPPI_CU(d.cuEventElapsedTime(&ms, events_[i], events_[i + 1]));
+        prof_ms_[i] += ms;
+      }
+      ++profiled_;
     } else {
-      void* args[] = {&ctx, &V, &U, &S, &St, &iteration};
-      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
+      if (!graph_exec_) {
+        // The iteration is one graph: upload, four kernels, download (captured once).
+        CUgraph graph;
+        RAMPPI_CU(d.cuStreamBeginCapture(stream_, CU_STREAM_CAPTURE_MODE_THREAD_LOCAL));
+        enqueue(false);
+        RAMPPI_CU(d.cuStreamEndCapture(stream_, &graph));
+        RAMPPI_CU(d.cuGraphInstantiateWithFlags(&graph_exec_, graph, 0));
+        RAMPPI_CU(d.cuGraphDestroy(graph));
+      }
+      RAMPPI_CU(d.cuGraphLaunch(graph_exec_, stream_));
+      RAMPPI_CU(d.cuStreamSynchronize(stream_));
     }
-    {
-      void* args[] = {&St, &pmin};
-      RAMPPI_CU(d.cuLaunchKernel(k_min_, set_.blocks, 1, 1, 256, 1, 1, 0, stream_, args, nullptr));
-    }
-    {
-      void* args[] = {&St, &U, &pmin, &w, &pw, &pwu};
-      RAMPPI_CU(d.cuLaunchKernel(k_weights_, set_.blocks, 1, 1, 256, 1, 1, set_.chunk * 4, stream_,
-                                 args, nullptr));
-    }
-    {
-      void* args[] = {&pmin, &pw, &pwu, &V, &Vp, &out};
-      RAMPPI_CU(d.cuLaunchKernel(k_final_, 1, 1, 1, 256, 1, 1, 0, stream_, args, nullptr));
-    }
-    const int nu = c_.control_dim();
-    RAMPPI_CU(d.cuMemcpyDtoHAsync(h_out_, out, sizeof(float) * (2 + nu), stream_));
-    RAMPPI_CU(d.cuStreamSynchronize(stream_));
-    for (int j = 0; j < nu; ++j) u0[j] = h_out_[2 + j];
+    for (int j = 0; j < c_.control_dim(); ++j) u0[j] = h_out_[2 + j];
   }
 
   void diagnostics(Diagnostics& out) override {
@@ -251,6 +256,35 @@ class CudaBackend final : public Backend {
   }
 
  private:
+  void enqueue(bool events) {
+    const Driver& d = driver();
+    CUdeviceptr in = d_in_.get(), V = d_V_.get(), U = d_U_.get(), S = d_S_.get(),
+                rho = d_rho_.get(), St = d_St_.get(), w = d_w_.get(), pmin = d_pmin_.get(),
+                pw = d_pw_.get(), pwu = d_pwu_.get(), Vp = d_Vplus_.get(), out = d_out_.get();
+    RAMPPI_CU(d.cuMemcpyHtoDAsync(in, h_in_, sizeof(IterationInput), stream_));
+    if (events) RAMPPI_CU(d.cuEventRecord(events_[0], stream_));
+    if (set_.N > 0) {
+      void* args[] = {&in, &V, &U, &S, &rho, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
+                                 stream_, args, nullptr));
+    } else {
+      void* args[] = {&in, &V, &U, &S, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
+    }
+    if (events) RAMPPI_CU(d.cuEventRecord(events_[1], stream_));
+    void* min_args[] = {&St, &pmin};
+    RAMPPI_CU(d.cuLaunchKernel(k_min_, set_.blocks, 1, 1, 256, 1, 1, 0, stream_, min_args, nullptr));
+    if (events) RAMPPI_CU(d.cuEventRecord(events_[2], stream_));
+    void* w_args[] = {&St, &U, &pmin, &w, &pw, &pwu};
+    RAMPPI_CU(d.cuLaunchKernel(k_weights_, set_.blocks, 1, 1, 256, 1, 1, set_.chunk * 4, stream_,
+                               w_args, nullptr));
+    if (events) RAMPPI_CU(d.cuEventRecord(events_[3], stream_));
+    void* f_args[] = {&pmin, &pw, &pwu, &V, &Vp, &out};
+    RAMPPI_CU(d.cuLaunchKernel(k_final_, 1, 1, 1, 256, 1, 1, 0, stream_, f_args, nullptr));
+    if (events) RAMPPI_CU(d.cuEventRecord(events_[4], stream_));
+    RAMPPI_CU(d.cuMemcpyDtoHAsync(h_out_, out, sizeof(float) * (2 + c_.control_dim()), stream_));
+  }
+
   void upload_global(const char* name, const void* data, size_t bytes) {
     CUdeviceptr p;
     size_t size = 0;
@@ -269,9 +303,14 @@ class CudaBackend final : public Backend {
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
-  DeviceBuffer grid_, obstacles_, d_ctx_, d_V_, d_Vplus_, d_U_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
+  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
       d_pw_, d_pwu_, d_out_;
-  CostContext* h_ctx_ = nullptr;
+  IterationInput* h_in_ = nullptr;
+  CUgraphExec graph_exec_ = nullptr;
+  bool profile_ = false;
+  CUevent events_[5] = {};
+  double prof_ms_[4] = {0, 0, 0, 0};
+  int profiled_ = 0;
   float* h_out_ = nullptr;
   std::string device_name_;
   double jit_ms_ = 0, setup_ms_ = 0;

@@ -45,6 +45,9 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   std::vector<std::string> opts = {"--gpu-architecture=" + o.arch, "-std=c++17", "-default-device",
                                    "--extra-device-vectorization"};
   if (o.fast_math) opts.push_back("--use_fast_math");
+  int maxreg = o.max_registers;
+  if (const char* e = std::getenv("RAMPPI_CUDA_MAXRREG")) maxreg = std::atoi(e);
+  if (maxreg > 0) opts.push_back(fmt::format("--maxrregcount={}", maxreg));
   // The key covers everything that changes the cubin: source, headers, options, compiler, arch.
   std::string key_text = source;
   for (const auto& [name, text] : embedded_headers()) key_text += name + text;
@@ -96,6 +99,15 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   nvrtc_check(nvrtcGetCUBIN(prog, res.cubin.data()), "nvrtcGetCUBIN");
   nvrtcDestroyProgram(&prog);
   res.compile_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  // RAMPPI_JIT_DUMP_DIR=dir keeps the fused source and cubin for inspection
+  // (cuobjdump --dump-resource-usage, nvdisasm).
+  if (const char* dump = std::getenv("RAMPPI_JIT_DUMP_DIR")) {
+    std::error_code ec;
+    fs::create_directories(dump, ec);
+    std::ofstream(fs::path(dump) / (key + ".cu")) << source;
+    std::ofstream(fs::path(dump) / (key + ".cubin"), std::ios::binary)
+        .write(res.cubin.data(), static_cast<std::streamsize>(res.cubin.size()));
+  }
   if (o.use_cache) {
     std::error_code ec;
     fs::create_directories(file.parent_path(), ec);

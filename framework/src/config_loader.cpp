@@ -94,6 +94,7 @@ void read_controller(TableReader& r, ControllerConfig& c) {
   r.require(seed >= 0, "seed", "must be >= 0");
   s.seed = static_cast<unsigned long long>(seed);
   s.shift = r.bool_or("shift", s.shift);
+  s.cuda_fast_math = r.bool_or("cuda_fast_math", s.cuda_fast_math);
   s.exploration = r.string_or("exploration", s.exploration);
   r.require(s.exploration == "white" || s.exploration == "integrated", "exploration",
             "must be \"white\" (eps_k ~ N(0, Sigma), the paper) or \"integrated\" (Sigma is the "

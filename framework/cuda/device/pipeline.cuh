@@ -56,10 +56,11 @@ __device__ __forceinline__ float nominal_cost(const CostContext& ctx, const floa
 }  // namespace ramppi
 
 // Plain MPPI (N = 0): one thread per sample.
-extern "C" __global__ void ramppi_mppi_kernel(const ramppi::CostContext* ctx, const float* V,
-                                              float* U, float* S, float* St,
-                                              unsigned iteration) {
+extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
+    const ramppi::IterationInput* in, const float* V, float* U, float* S, float* St) {
   using namespace ramppi;
+  const unsigned iteration = in->iteration;
+  const CostContext* ctx = &in->ctx;
   const int m = blockIdx.x * blockDim.x + threadIdx.x;
   if (m >= RS.M) return;
   float eps[RAMPPI_NU];
@@ -79,10 +80,11 @@ extern "C" __global__ void ramppi_mppi_kernel(const ramppi::CostContext* ctx, co
 // RA-MPPI (N > 0): one block per sample m. Threads draw the controls, run the N disturbed
 // rollouts (rollout index N is the nominal one), then the block evaluates the risk plugin
 // cooperatively on the B-scaled costs in shared memory (lines 14-21).
-extern "C" __global__ void ramppi_risk_kernel(const ramppi::CostContext* ctx, const float* V,
-                                              float* U, float* S, float* rho, float* St,
-                                              unsigned iteration) {
+extern "C" __global__ void ramppi_risk_kernel(
+    const ramppi::IterationInput* in, const float* V, float* U, float* S, float* rho, float* St) {
   using namespace ramppi;
+  const unsigned iteration = in->iteration;
+  const CostContext* ctx = &in->ctx;
   extern __shared__ float sh[];
   const int K = RS.K, N = RS.N, m = blockIdx.x;
   float* su = sh;                      // [K * NU]

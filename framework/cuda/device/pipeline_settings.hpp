@@ -2,6 +2,7 @@
 // memory. Shared by the host code (which fills it) and NVRTC (which reads it): plain data.
 #pragma once
 #include "hd.hpp"
+#include "world.hpp"
 
 namespace ramppi {
 
@@ -18,6 +19,12 @@ struct PipelineSettings {
   float u_min[kMaxControlDim], u_max[kMaxControlDim];
   float g[kMaxStateDim];  // per-state disturbance scale
   int chunk, blocks;      // the update's work split: `blocks` blocks of `chunk` samples
+};
+
+// What changes every iteration: uploaded in one copy (part of the captured graph).
+struct IterationInput {
+  CostContext ctx;
+  unsigned int iteration;
 };
 
 }  // namespace ramppi

@@ -42,6 +42,9 @@ struct ControllerSettings {
   // xi_k ~ N(0, Sigma_eps), i.e. Sigma_eps is the covariance of the control *rate* (1/s);
   // perturbations then persist along the horizon, which finds sustained manoeuvres.
   std::string exploration = "white";
+  // CUDA backend: compile the fused kernels with --use_fast_math (faster special functions,
+  // less accurate: results move further from the CPU backend's; docs/benchmarks.md).
+  bool cuda_fast_math = false;
   std::vector<float> control_cov;  // Sigma_eps, nu x nu row-major, symmetric positive definite
   std::vector<float> u_min, u_max;  // control limits, nu each, u_min < u_max
   std::vector<float> u_init;        // initial mean control, nu (default 0, clamped)

@@ -55,7 +55,8 @@ struct StudyOptions {
 };
 
 // Runs (or resumes) a study; prints one line per finished point and the aggregated table.
-// Returns the number of failed runs (0 = all ran and none failed).
+// Returns the number of points that could not run (an error, e.g. a bad config); runs that
+// failed in closed loop (stalled, left the track) are results, in the failed column.
 int run_study(const StudyOptions& options);
 
 // Re-aggregates DIR/results.csv (the table run_study prints at the end).

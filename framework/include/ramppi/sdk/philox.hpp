@@ -83,7 +83,10 @@ struct RngStream {
       ctr.v[0] += 1u;
       pos = 0;
     }
-    return buf.v[pos++];
+    // Select by comparisons, not buf.v[pos]: a run-time index would put the buffer in
+    // local memory on the GPU.
+    const int p = pos++;
+    return p == 0 ? buf.v[0] : (p == 1 ? buf.v[1] : (p == 2 ? buf.v[2] : buf.v[3]));
   }
 
   // Uniform on the open interval (0, 1), 24 bits of resolution.

@@ -1,0 +1,233 @@
+#!/usr/bin/env python3
+"""Plots of a ramppi study or run folder (PNG, matplotlib): `ramppi plot DIR` runs this.
+
+Study folder (ramppi study --out DIR): results.csv, aggregate.csv, study.json, points/<id>/.
+  trajectories.png   RA-MPPI (red) and MPPI (green) trajectories over the track and obstacles
+                     (the paper's figure): one seed of the first RA-MPPI group and its baseline
+  collisions.png     collisions per lap (mean, 95% CI over seeds) for RA-MPPI and MPPI, per
+                     level of the study's one other axis (e.g. the disturbance type), lap time
+                     beside
+  ratio_heatmap.png  with two other axes (e.g. C_u x alpha): the collision ratio RA-MPPI / MPPI,
+                     and the lap time ratio beside
+Run folder (ramppi run --out DIR): trajectory.png from log.csv and world.json.
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+
+RA_COLOUR, MPPI_COLOUR = "tab:red", "tab:green"
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def fnum(v):
+    try:
+        x = float(v)
+        return x if math.isfinite(x) else float("nan")
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def draw_world(ax, world):
+    t = world.get("track")
+    if t:
+        for side in ("left", "right"):
+            xy = t[side]
+            xs, ys = xy[0::2] + xy[0:1], xy[1::2] + xy[1:2]
+            ax.plot(xs, ys, color="black", lw=1.0)
+        c = t["centreline"]
+        ax.plot(c[0::2] + c[0:1], c[1::2] + c[1:2], color="0.75", lw=0.6, ls="--")
+        x0, y0, x1, y1 = t["start_line"]
+        ax.plot([x0, x1], [y0, y1], color="tab:blue", lw=2.0)
+    for x, y, r in world.get("obstacles", []):
+        ax.add_patch(Circle((x, y), r, facecolor="0.35", edgecolor="black", lw=0.8, zorder=3))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
+def read_log(path, scored_only=True):
+    """(xs, ys) of the plant's position, split at the laps; the warm-up lap left out."""
+    xs, ys = [], []
+    with open(path, newline="") as f:
+        r = csv.reader(f)
+        head = next(r)
+        lap_col = head.index("lap") if "lap" in head else None
+        for row in r:
+            if scored_only and lap_col is not None and int(row[lap_col]) < 1:
+                continue
+            xs.append(float(row[1]))
+            ys.append(float(row[2]))
+    return xs, ys
+
+
+def plot_run(d):
+    world = json.load(open(os.path.join(d, "world.json")))
+    fig, ax = plt.subplots(figsize=(6, 8))
+    draw_world(ax, world)
+    xs, ys = read_log(os.path.join(d, "log.csv"), scored_only=False)
+    ax.plot(xs, ys, color=RA_COLOUR, lw=0.6, alpha=0.8)
+    title = os.path.basename(os.path.normpath(d))
+    sp = os.path.join(d, "summary.json")
+    if os.path.exists(sp):
+        s = json.load(open(sp))
+        title += "\n{} laps, {:.2f} collisions/lap, lap {:.2f} s".format(
+            s["laps"], s["collisions_per_lap"], s["lap_time_mean_s"])
+    ax.set_title(title, fontsize=9)
+    out = os.path.join(d, "trajectory.png")
+    fig.tight_layout()
+    fig.savefig(out, dpi=130)
+    print("wrote " + out)
+
+
+def label_sort_key(v):
+    x = fnum(v)
+    return (0, x, "") if not math.isnan(x) else (1, 0.0, v)
+
+
+def plot_study(d):
+    meta = json.load(open(os.path.join(d, "study.json")))
+    axes, risk_axes = meta["axes"], set(meta["risk_axes"])
+    agg = read_csv(os.path.join(d, "aggregate.csv"))
+    res = read_csv(os.path.join(d, "results.csv"))
+    written = []
+    ra = [g for g in agg if g["risk"] == "true"]
+    mppi = {g["group"]: g for g in agg if g["risk"] == "false"}
+
+    def base_of(g):
+        return mppi.get(g["baseline"])
+
+    # Axes that vary among the RA-MPPI groups (not the risk axes).
+    other = [a for a in axes if a not in risk_axes and len({g[a] for g in ra}) > 1]
+
+    # 1. Trajectories of the two controllers (the first RA-MPPI group with a baseline).
+    pair = next(((g, base_of(g)) for g in ra if base_of(g)), None)
+    if pair:
+        def first_run(g):
+            for r in res:
+                if all(r[a] == g[a] for a in axes) and r["risk"] == g["risk"]:
+                    return r["id"]
+            return None
+
+        ids = [first_run(pair[0]), first_run(pair[1])]
+        wpath = os.path.join(d, "points", ids[0] or "", "world.json")
+        if all(ids) and os.path.exists(wpath):
+            world = json.load(open(wpath))
+            fig, ax = plt.subplots(figsize=(6, 8))
+            draw_world(ax, world)
+            for rid, colour, name in ((ids[1], MPPI_COLOUR, "MPPI"), (ids[0], RA_COLOUR, "RA-MPPI")):
+                lp = os.path.join(d, "points", rid, "log.csv")
+                if os.path.exists(lp):
+                    xs, ys = read_log(lp)
+                    ax.plot(xs, ys, color=colour, lw=0.5, alpha=0.6, label=name)
+            ax.legend(loc="upper left", fontsize=8)
+            ax.set_title("trajectories (scored laps): {} vs {}".format(ids[0], ids[1]), fontsize=7)
+            out = os.path.join(d, "trajectories.png")
+            fig.tight_layout()
+            fig.savefig(out, dpi=130)
+            plt.close(fig)
+            written.append(out)
+
+    # 2. Collisions per lap (and lap time) per level of the one other axis.
+    if len(other) <= 1 and pair:
+        axis = other[0] if other else None
+        levels = sorted({g[axis] for g in ra}, key=label_sort_key) if axis else [""]
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+        w = 0.38
+        for k, lv in enumerate(levels):
+            g = next((g for g in ra if axis is None or g[axis] == lv), None)
+            if g is None or base_of(g) is None:
+                continue
+            b = base_of(g)
+            for off, grp, colour, name in ((-w / 2, b, MPPI_COLOUR, "MPPI"), (w / 2, g, RA_COLOUR, "RA-MPPI")):
+                lab = name if k == 0 else None
+                a1.bar(k + off, fnum(grp["collisions_per_lap_mean"]), w,
+                       yerr=fnum(grp["collisions_per_lap_ci"]), color=colour, label=lab, capsize=3)
+                a2.bar(k + off, fnum(grp["lap_time_mean_s_mean"]), w,
+                       yerr=fnum(grp["lap_time_mean_s_ci"]), color=colour, label=lab, capsize=3)
+            ratio = fnum(g["collision_ratio"])
+            if not math.isnan(ratio):
+                a1.annotate("{:.0f}%".format(100 * (1 - ratio)) + " fewer" if ratio < 1 else
+                            "{:.0f}% more".format(100 * (ratio - 1)),
+                            (k, max(fnum(g["collisions_per_lap_mean"]), fnum(b["collisions_per_lap_mean"]))),
+                            ha="center", va="bottom", fontsize=8, xytext=(0, 8), textcoords="offset points")
+        for a in (a1, a2):
+            a.set_xticks(range(len(levels)))
+            a.set_xticklabels(levels if axis else ["RA-MPPI vs MPPI"])
+            if axis:
+                a.set_xlabel(axis)
+        a1.set_ylabel("collisions per lap")
+        a2.set_ylabel("lap time (s)")
+        a1.legend(fontsize=8)
+        a1.set_title("collisions per lap (mean, 95% CI over seeds)", fontsize=9)
+        a2.set_title("lap time", fontsize=9)
+        out = os.path.join(d, "collisions.png")
+        fig.tight_layout()
+        fig.savefig(out, dpi=130)
+        plt.close(fig)
+        written.append(out)
+
+    # 3. Heat maps over two axes (e.g. C_u x alpha): collision ratio, lap time ratio.
+    if len(other) == 2:
+        ya, xa = other
+        ys = sorted({g[ya] for g in ra}, key=label_sort_key)
+        xs = sorted({g[xa] for g in ra}, key=label_sort_key)
+        fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
+        for a, key, title in ((axs[0], "collision_ratio", "collision ratio RA-MPPI / MPPI"),
+                              (axs[1], "lap_time_ratio", "lap time ratio RA-MPPI / MPPI")):
+            grid = [[float("nan")] * len(xs) for _ in ys]
+            for g in ra:
+                grid[ys.index(g[ya])][xs.index(g[xa])] = fnum(g[key])
+            im = a.imshow(grid, cmap="RdYlGn_r" if key == "collision_ratio" else "coolwarm",
+                          origin="lower", aspect="auto")
+            for i in range(len(ys)):
+                for j in range(len(xs)):
+                    if not math.isnan(grid[i][j]):
+                        a.text(j, i, "{:.2f}".format(grid[i][j]), ha="center", va="center", fontsize=9)
+            a.set_xticks(range(len(xs)))
+            a.set_xticklabels(xs)
+            a.set_yticks(range(len(ys)))
+            a.set_yticklabels(ys)
+            a.set_xlabel(xa)
+            a.set_ylabel(ya)
+            a.set_title(title, fontsize=9)
+            fig.colorbar(im, ax=a)
+        out = os.path.join(d, "ratio_heatmap.png")
+        fig.tight_layout()
+        fig.savefig(out, dpi=130)
+        plt.close(fig)
+        written.append(out)
+    if len(other) > 2:
+        print("no summary plot: {} axes vary ({}); plots handle up to two".format(len(other), ", ".join(other)))
+    for w in written:
+        print("wrote " + w)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__)
+        return 2
+    d = sys.argv[1]
+    if os.path.exists(os.path.join(d, "results.csv")):
+        plot_study(d)
+    elif os.path.exists(os.path.join(d, "log.csv")):
+        plot_run(d)
+    else:
+        print("error: {} has neither results.csv nor log.csv".format(d), file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
