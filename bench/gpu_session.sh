@@ -1,41 +1,60 @@
 #!/usr/bin/env bash
-# One device session (docs/benchmarks.md): the CUDA tests, the benchmark table, and
-# compute-sanitizer, on a build made on the CPU machine and carried over (the device image
-# has no Debian packages: build/deps holds libfmt and libtomlplusplus).
-#   bench/gpu_session.sh [quick]
+# One device session (docs/benchmarks.md): the CUDA tests, the benchmark table with variants,
+# an Nsight Compute profile of the RA-MPPI kernel, compute-sanitizer. Runs on a build made on
+# the CPU machine and carried over (the device image has no Debian packages: build/deps holds
+# libfmt and libtomlplusplus). Everything lands in $OUT; the end of stdout is the summary.
+#   bench/gpu_session.sh [--no-sanitizer] [--no-ncu]
 set -u
 here=$(pwd)
 if [ "$here" != /work/main ] && [ ! -e /work/main ]; then mkdir -p /work && ln -s "$here" /work/main; fi
 cd /work/main
 export LD_LIBRARY_PATH=/work/main/build/deps:${LD_LIBRARY_PATH:-}
-export RAMPPI_CACHE_DIR=${OUT:-/tmp}/jit-cache
-OUTDIR=${OUT:-/tmp/ramppi-out}
-mkdir -p "$OUTDIR"
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.mem --format=csv | tee "$OUTDIR/gpu.txt"
-echo "== tests/cuda"
-./build/tests/test_cuda 2>&1 | tail -40 | tee "$OUTDIR/test_cuda.txt"
+export RAMPPI_CACHE_DIR=/tmp/jit-cache
+OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
 b=./build/ramppi
 cfg=configs/bench/ra_mppi_bicycle.toml
-run() {  # name, args...
-  local name=$1; shift
-  echo "== $name"
-  $b bench "$@" --json "$OUTDIR/$name.json" 2>&1 | tee -a "$OUTDIR/bench.txt"
+sed -e 's/^exploration = "integrated"/exploration = "integrated"\ncuda_fast_math = true/' \
+    -e 's|"../tracks/paper.toml"|"/work/main/configs/tracks/paper.toml"|' $cfg > /tmp/fast.toml
+nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm,clocks.mem --format=csv,noheader | tee "$OUTDIR/gpu.txt"
+{
+./build/tests/test_cuda > "$OUTDIR/test_cuda.txt" 2>&1; echo "test_cuda rc=$?"
+grep -B3 -A14 "ERROR" "$OUTDIR/test_cuda.txt" | head -50
+grep "test cases" "$OUTDIR/test_cuda.txt"
+bench() {  # label, args...
+  local label=$1; shift
+  printf '%-34s ' "$label"; $b bench "$@" --iterations ${ITERS:-1000} --warmup 50 | grep -E "iteration ms" | sed 's/  iteration ms: //'
 }
-iters=${ITERS:-1000}
-run ra_1024x300 $cfg --iterations $iters --warmup 50
-run ra_1024x100 $cfg --rollouts 100 --iterations $iters --warmup 50
-run ra_1024x500 $cfg --rollouts 500 --iterations $iters --warmup 50
-run mppi_307200 $cfg --rollouts 0 --samples 307200 --iterations $iters --warmup 50
-run mppi_1024 $cfg --rollouts 0 --samples 1024 --iterations $iters --warmup 50
-run unicycle_2048_k100 configs/bench/mppi_unicycle.toml --iterations $iters --warmup 50
-echo "== cold JIT (empty cache) and cached start"
+echo "== benchmark (median over 1000 iterations after 50, end to end)"
+bench "RA 1024x300" $cfg
+bench "RA 1024x100" $cfg --rollouts 100
+bench "RA 1024x500" $cfg --rollouts 500
+bench "MPPI 307200" $cfg --rollouts 0 --samples 307200
+bench "MPPI 1024" $cfg --rollouts 0 --samples 1024
+bench "MPPI unicycle 2048 K100" configs/bench/mppi_unicycle.toml
+echo "== variants"
+bench "RA 1024x300 fast math" /tmp/fast.toml
+bench "RA 1024x100 fast math" /tmp/fast.toml --rollouts 100
+bench "RA 1024x500 fast math" /tmp/fast.toml --rollouts 500
+bench "MPPI 307200 fast math" /tmp/fast.toml --rollouts 0 --samples 307200
+RAMPPI_CUDA_PARAMS=constant bench "RA 1024x300 params in constant" $cfg
+echo "== per kernel (events)"
+RAMPPI_CUDA_PROFILE=1 $b bench $cfg --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+RAMPPI_CUDA_PROFILE=1 $b bench $cfg --rollouts 0 --samples 307200 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+echo "== JIT: cold (empty cache), then cached"
 rm -rf "$RAMPPI_CACHE_DIR"
-$b bench $cfg --iterations 10 --warmup 1 2>&1 | grep -E "setup|cuda on" | tee -a "$OUTDIR/bench.txt"
-$b bench $cfg --iterations 10 --warmup 1 2>&1 | grep -E "setup|cuda on" | tee -a "$OUTDIR/bench.txt"
-if [ "${1:-}" != quick ] && command -v compute-sanitizer >/dev/null; then
-  echo "== compute-sanitizer"
+$b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "setup|cuda on"
+$b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "setup|cuda on"
+} 2>&1 | tee "$OUTDIR/bench.txt"
+if [[ " $* " != *" --no-ncu "* ]] && command -v ncu >/dev/null; then
+  ncu --kernel-name ramppi_risk_kernel --launch-skip 3 --launch-count 1 \
+    --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
+    --section SchedulerStats --section ComputeWorkloadAnalysis --section MemoryWorkloadAnalysis \
+    $b bench $cfg --iterations 2 --warmup 2 > "$OUTDIR/ncu.txt" 2>&1
+  grep -E "Duration|Registers Per|Achieved Occupancy|Theoretical Occupancy|Compute \(SM\) Throughput|Memory Throughput|L1/TEX Hit|L2 Hit|Issue Slots Busy|Warp Cycles Per Issued|Executed Ipc A|No Eligible|Stall" "$OUTDIR/ncu.txt" | head -30
+fi
+if [[ " $* " != *" --no-sanitizer "* ]] && command -v compute-sanitizer >/dev/null; then
   for tool in memcheck racecheck; do
     compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg --iterations 2 --warmup 1 > "$OUTDIR/sanitizer_$tool.txt" 2>&1
-    tail -3 "$OUTDIR/sanitizer_$tool.txt"
+    echo "compute-sanitizer $tool: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_$tool.txt" | tail -1)"
   done
 fi

@@ -3,33 +3,71 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <set>
 
 namespace ramppi::cuda {
 
 namespace {
 
+// Each plugin instance's parameters reach the kernels one of two ways:
+//  - baked (default): a generated inline function returns the Params with every value as a
+//    literal, so the compiler folds them (an index parameter such as x_index then selects a
+//    register instead of forcing the state into local memory); changing a value recompiles
+//    (cached per source);
+//  - constant (RAMPPI_CUDA_PARAMS=constant): one constant-memory blob read at run time.
 struct Blob {
+  bool baked = true;
   std::vector<unsigned char> bytes;
-  // Appends one instance's parameters (16-byte aligned); returns its offset.
-  size_t add(const PluginInstance& p) {
+  std::string defs;
+  int count = 0;
+  // Appends one instance; returns the C++ expression of its Params.
+  std::string add(const PluginInstance& p) {
     const size_t off = (bytes.size() + 15) / 16 * 16;
     bytes.resize(off + std::max<size_t>(p.params_size(), 1));
     std::copy_n(static_cast<const unsigned char*>(p.params()), p.params_size(), bytes.data() + off);
-    return off;
+    const PluginDescriptor& d = p.descriptor();
+    if (!baked)
+      return fmt::format("(*reinterpret_cast<const {0}::Params*>(ramppi_params + {1}))", d.device_type, off);
+    const std::string fn = fmt::format("ramppi_p{}", count++);
+    const auto* base = static_cast<const unsigned char*>(p.params());
+    std::string body = fmt::format("__device__ __forceinline__ {0}::Params {1}() {{\n  {0}::Params p{{}};\n",
+                                   d.device_type, fn);
+    auto f = [](float v) { return fmt::format("{:#.9g}f", v); };
+    for (int i = 0; i < d.n_params; ++i) {
+      const ParamSpec& sp = d.params[i];
+      const unsigned char* at = base + sp.offset;
+      switch (sp.type) {
+        case ParamType::Float:
+          body += fmt::format("  p.{} = {};\n", sp.name, f(*reinterpret_cast<const float*>(at)));
+          break;
+        case ParamType::Int:
+        case ParamType::Enum:
+          body += fmt::format("  p.{} = {};\n", sp.name, *reinterpret_cast<const int*>(at));
+          break;
+        case ParamType::Bool:
+          body += fmt::format("  p.{} = {};\n", sp.name, *reinterpret_cast<const bool*>(at) ? "true" : "false");
+          break;
+        case ParamType::FloatList: {
+          const int n = *reinterpret_cast<const int*>(base + sp.count_offset);
+          for (int j = 0; j < n; ++j)
+            body += fmt::format("  p.{}[{}] = {};\n", sp.name, j, f(reinterpret_cast<const float*>(at)[j]));
+          body += fmt::format("  *reinterpret_cast<int*>(reinterpret_cast<unsigned char*>(&p) + {}) = {};\n",
+                              sp.count_offset, n);
+          break;
+        }
+      }
+    }
+    defs += body + "  return p;\n}\n";
+    return fn + "()";
   }
 };
-
-std::string params_ref(const PluginInstance& p, size_t offset) {
-  return fmt::format("(*reinterpret_cast<const {0}::Params*>(ramppi_params + {1}))",
-                     p.descriptor().device_type, offset);
-}
 
 std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool terminal) {
   std::string body = "  float q = 0.f;\n";
   for (const CostTerm& t : terms)
     body += fmt::format("  q += {:#.9g}f * {}::cost({}, ctx, x, {}, k);\n", t.weight,
-                        t.plugin.descriptor().device_type, params_ref(t.plugin, blob.add(t.plugin)),
+                        t.plugin.descriptor().device_type, blob.add(t.plugin),
                         terminal ? "nullptr" : "u");
   return body + "  return q;\n";
 }
@@ -39,6 +77,7 @@ std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool termin
 FusedSource generate_fused_source(const ControllerConfig& c) {
   FusedSource out;
   Blob blob;
+  if (const char* mode = std::getenv("RAMPPI_CUDA_PARAMS")) blob.baked = std::string(mode) != "constant";
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   std::string s;
   s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";
@@ -67,7 +106,7 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   }
   s += "#line 1 \"ramppi generated hooks\"\n";
 
-  const std::string dyn_params = params_ref(c.dynamics, blob.add(c.dynamics));
+  const std::string dyn_params = blob.add(c.dynamics);
   std::string hooks;
   hooks += fmt::format(
       "__device__ __forceinline__ void hook_step(const float* x, const float* u, float dt, float* xn) {{\n"
@@ -94,11 +133,11 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
     hooks += fmt::format(
         "__device__ __forceinline__ void hook_noise(ramppi::RngStream& rng, float* w) {{\n"
         "  {}::sample({}, rng, RAMPPI_NX, w);\n}}\n",
-        c.disturbance.noise.descriptor().device_type, params_ref(c.disturbance.noise, blob.add(c.disturbance.noise)));
+        c.disturbance.noise.descriptor().device_type, blob.add(c.disturbance.noise));
     hooks += fmt::format(
         "__device__ __forceinline__ float hook_risk(const ramppi::BlockSamples& s) {{\n"
         "  return {}::evaluate({}, s);\n}}\n",
-        c.risk_metric.descriptor().device_type, params_ref(c.risk_metric, blob.add(c.risk_metric)));
+        c.risk_metric.descriptor().device_type, blob.add(c.risk_metric));
   } else {
     hooks += "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext&, const float*, "
              "const float*, int) { return 0.f; }\n"
@@ -109,6 +148,7 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   const size_t blob_size = std::max<size_t>((blob.bytes.size() + 15) / 16 * 16, 16);
   s += fmt::format("__constant__ __align__(16) unsigned char ramppi_params[{}];\n", blob_size);
   s += "__constant__ ramppi::PipelineSettings ramppi_settings;\n";
+  s += blob.defs;
   s += hooks;
   s += "#include \"pipeline.cuh\"\n";
   blob.bytes.resize(blob_size);

@@ -153,6 +153,17 @@ struct Axis {
 
 std::string node_label(const toml::node& n) {
   if (auto s = n.as_string()) return s->get();
+  if (auto f = n.as_floating_point()) return fmt::format("{}", f->get());
+  if (auto i = n.as_integer()) return fmt::format("{}", i->get());
+  if (auto b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (auto a = n.as_array()) {
+    std::string o = "[";
+    for (size_t i = 0; i < a->size(); ++i) {
+      if (i) o += ' ';
+      o += node_label(*a->get(i));
+    }
+    return o + "]";
+  }
   std::ostringstream os;
   if (auto t = n.as_table()) os << toml::toml_formatter(*t, toml::format_flags::none);
   else if (auto a = n.as_array()) os << *a;
@@ -201,6 +212,17 @@ std::vector<std::string> split_path(const std::string& path) {
   }
   parts.push_back(cur);
   return parts;
+}
+
+// A column name for a dotted key: its last part, or the last two where the last says too
+// little ("random_obstacles.seed", "disturbance.plugin", "cost.1.weight" -> "1.weight").
+std::string short_name(const std::string& path) {
+  const auto parts = split_path(path);
+  static const std::set<std::string> generic{"seed", "plugin", "scale", "std", "weight", "p", "a",
+                                             "lo", "hi"};
+  if (parts.size() > 1 && generic.count(parts.back()))
+    return parts[parts.size() - 2] + "." + parts.back();
+  return parts.back();
 }
 
 bool is_index(const std::string& s) {
@@ -375,7 +397,7 @@ Study load_study(const StudyOptions& o) {
                                       source, line_of(*v), p));
       Axis ax;
       ax.name = p;
-      ax.short_name = split_path(p).back();
+      ax.short_name = short_name(p);
       ax.risk_only = p.rfind("controller.risk", 0) == 0;
       for (auto& n : *a) ax.levels.push_back(Level{node_label(n), {make_override(p, n)}});
       axes.emplace_back(line_of(*v), std::move(ax));
@@ -729,7 +751,8 @@ Aggregate aggregate(const Table& t) {
       for (int i : g.rows) {
         const auto& r = t.rows[i];
         const bool drove = std::atoi(r[laps_col].c_str()) + std::atoi(r[inv_col].c_str()) > 0;
-        if (c >= 0 && (drove || m == "laps")) v.push_back(std::atof(r[c].c_str()));
+        const bool per_lap = m != "laps" && m != "iteration_ms_median";
+        if (c >= 0 && (drove || !per_lap)) v.push_back(std::atof(r[c].c_str()));
       }
       g.stats[m] = stat_of(v);
     }
@@ -763,7 +786,7 @@ std::string pm(const Stat& s, int digits) {
 std::string format_table(const Aggregate& ag) {
   std::vector<std::vector<std::string>> cells;
   std::vector<std::string> head;
-  for (auto& a : ag.axes) head.push_back(split_path(a).back());
+  for (auto& a : ag.axes) head.push_back(short_name(a));
   for (const char* h : {"ctrl", "runs", "fail", "laps", "coll/lap (95% CI)", "obst/lap", "bnd/lap",
                         "coll s/lap", "lap s (95% CI)", "iter ms", "coll ratio", "lap ratio"})
     head.push_back(h);

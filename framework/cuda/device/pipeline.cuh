@@ -80,7 +80,7 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
 // RA-MPPI (N > 0): one block per sample m. Threads draw the controls, run the N disturbed
 // rollouts (rollout index N is the nominal one), then the block evaluates the risk plugin
 // cooperatively on the B-scaled costs in shared memory (lines 14-21).
-extern "C" __global__ void ramppi_risk_kernel(
+extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
     const ramppi::IterationInput* in, const float* V, float* U, float* S, float* rho, float* St) {
   using namespace ramppi;
   const unsigned iteration = in->iteration;

@@ -1,0 +1,248 @@
+// `ramppi run`, `ramppi study` and `ramppi plot` end to end, on tiny configs: a unicycle on the
+// oval track (fast), M, N, K small, short runs.
+#include <doctest/doctest.h>
+#include <fmt/format.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+Result sh(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / fmt::format("ramppi_test_cli_{}_{}", name, getpid());
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// A unicycle racing round the oval: progress reward, boundary cost, risk stage on a few
+// rollouts. `extra` is appended (TOML tables).
+std::string oval_config(const std::string& controller_extra = "", const std::string& extra = "") {
+  return fmt::format(R"(
+[controller]
+samples = 48
+rollouts = 4
+horizon = 15
+dt_s = 0.05
+lambda = 0.5
+eta = 0.1
+seed = 1
+threads = 1
+control_std = [0.5, 1.5]
+u_min = [0.0, -3.0]
+u_max = [2.0, 3.0]
+u_init = [1.0, 0.0]
+{}
+[controller.risk]
+plugin = "cvar"
+alpha = 0.5
+bound = 0.5
+penalty = 10.0
+[dynamics]
+plugin = "unicycle"
+[[cost]]
+plugin = "track_boundary"
+weight = 2.0
+[[terminal_cost]]
+plugin = "progress"
+c4 = 0.0
+c5 = 2.0
+max_speed_mps = 3.0
+[disturbance]
+plugin = "gaussian"
+std = [0.5]
+scale = [0.05]
+[world]
+track = "{}/configs/tracks/oval.toml"
+[plant]
+dt_s = 0.025
+seed = 3
+initial_state = [1.5, 0.0, 1.5708]
+[plant.disturbance]
+plugin = "gaussian"
+std = [0.5]
+scale = [0.025]
+{}
+)",
+                     controller_extra, RAMPPI_SOURCE_DIR, extra);
+}
+
+bool has_matplotlib() {
+  for (const char* py : {"python3", "/usr/bin/python3"})
+    if (sh(fmt::format("{} -c 'import matplotlib'", py)).code == 0) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log.csv") {
+  const fs::path d = scratch("run");
+  std::ofstream(d / "oval.toml") << oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 20.0\n");
+  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI, (d / "oval.toml").string(),
+                                  (d / "out").string()));
+  INFO(r.out);
+  CHECK(r.code == 0);
+  const std::string s = slurp(d / "out" / "summary.json");
+  for (const char* key : {"\"laps\": 1", "\"lap_time_mean_s\"", "\"lap_time_std_s\"", "\"collisions_per_lap\"",
+                          "\"obstacle_collisions\"", "\"boundary_violations\"", "\"failed\": false",
+                          "\"collision_time_per_lap_s\"", "\"iteration_ms_median\"", "\"invalid_laps\": 0",
+                          "\"progress_jumps\""})
+    CHECK_MESSAGE(s.find(key) != std::string::npos, key);
+  // The oval is about 7.7 m long and the car drives at most 2 m/s: a lap takes > 3.8 s.
+  const auto at = s.find("\"lap_time_mean_s\": ");
+  REQUIRE(at != std::string::npos);
+  const double lap = std::atof(s.c_str() + at + 19);
+  CHECK(lap > 3.8);
+  CHECK(lap < 10.0);
+  const std::string log = slurp(d / "out" / "log.csv");
+  CHECK(log.rfind("t,x,y,theta,v,omega,in_obstacle,off_track,lap\n", 0) == 0);
+  CHECK(std::count(log.begin(), log.end(), '\n') > 100);
+  fs::remove_all(d);
+}
+
+TEST_CASE("ramppi run: a car that cannot move fails with its reason and exit code 5") {
+  const fs::path d = scratch("stall");
+  // Speed limited to 1 cm/s: less than 5 cm of progress in 1 s.
+  std::string cfg = oval_config("", "[run]\nlaps = 2\nduration_s = 10.0\nstall_timeout_s = 1.0\n");
+  const std::string from = "u_max = [2.0, 3.0]";
+  cfg.replace(cfg.find(from), from.size(), "u_max = [0.01, 3.0]");
+  cfg.replace(cfg.find("u_init = [1.0, 0.0]"), 19, "u_init = [0.0, 0.0]");
+  std::ofstream(d / "stall.toml") << cfg;
+  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI, (d / "stall.toml").string(),
+                                  (d / "out").string()));
+  INFO(r.out);
+  CHECK(r.code == 5);
+  CHECK(r.out.find("FAILED: no progress") != std::string::npos);
+  const std::string s = slurp(d / "out" / "summary.json");
+  CHECK(s.find("\"failed\": true") != std::string::npos);
+  CHECK(s.find("\"failure\": \"no progress") != std::string::npos);
+  CHECK(s.find("\"sim_time_s\": 1.") != std::string::npos);  // ended at the first stall check
+  fs::remove_all(d);
+}
+
+TEST_CASE("ramppi study: 2 points x 2 seeds, resumable, aggregated table; ramppi plot") {
+  const fs::path d = scratch("study");
+  std::ofstream(d / "base.toml") << oval_config("", "[run]\nduration_s = 1.0\nlog_every = 2\n");
+  std::ofstream(d / "tiny.toml") << R"(
+[study]
+base = "base.toml"
+seeds = [1, 2]
+workers = 2
+[variants.controller]
+ra_mppi = { }
+mppi = { risk = false }
+)";
+  const std::string cmd = fmt::format("{} study {} --out {} --quiet", RAMPPI_CLI,
+                                      (d / "tiny.toml").string(), (d / "out").string());
+  const Result r = sh(cmd);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  CHECK(r.out.find("4 to run") != std::string::npos);
+  CHECK(r.out.find("coll/lap") != std::string::npos);  // the table
+  CHECK(r.out.find("RA-MPPI") != std::string::npos);
+  const std::string csv = slurp(d / "out" / "results.csv");
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 5);  // header + 4 rows
+  CHECK(csv.rfind("id,controller,seed,risk,samples,rollouts,laps", 0) == 0);
+  // The MPPI baseline gets M x N = 48 x 4 samples and no rollouts.
+  CHECK(csv.find("controller-mppi_seed-1,mppi,1,false,192,0,") != std::string::npos);
+  CHECK(csv.find("controller-ra_mppi_seed-2,ra_mppi,2,true,48,4,") != std::string::npos);
+  const std::string point = slurp(d / "out" / "points" / "controller-mppi_seed-2" / "config.toml");
+  CHECK(point.find("samples = 192") != std::string::npos);
+  CHECK(point.find("[controller.risk]") == std::string::npos);
+  CHECK(point.find("threads = 1") != std::string::npos);
+  CHECK(fs::exists(d / "out" / "points" / "controller-mppi_seed-2" / "log.csv"));
+  CHECK(fs::exists(d / "out" / "aggregate.csv"));
+
+  // Again: nothing runs, the same rows, the table printed again.
+  const Result again = sh(cmd + " --no-plot");
+  INFO(again.out);
+  CHECK(again.code == 0);
+  CHECK(again.out.find("4 done before, 0 to run") != std::string::npos);
+  CHECK(again.out.find("coll/lap") != std::string::npos);
+  CHECK(slurp(d / "out" / "results.csv") == csv);
+
+  // A changed point config is a new point: only the changed points run.
+  std::ofstream(d / "tiny.toml", std::ios::app) << "[set]\n\"controller.lambda\" = 0.6\n";
+  const Result changed = sh(cmd + " --no-plot --seeds 1");
+  INFO(changed.out);
+  CHECK(changed.out.find("2 to run (2 with a changed config)") != std::string::npos);
+
+  if (!has_matplotlib()) {
+    MESSAGE("skipping ramppi plot: no python3 with matplotlib (Debian's python3-matplotlib)");
+  } else {
+    const Result p = sh(fmt::format("{} plot {}", RAMPPI_CLI, (d / "out").string()));
+    INFO(p.out);
+    CHECK(p.code == 0);
+    CHECK(fs::file_size(d / "out" / "trajectories.png") > 1000);
+    CHECK(fs::file_size(d / "out" / "collisions.png") > 1000);
+    // A single run folder: its trajectory.
+    const Result q = sh(fmt::format("{} plot {}", RAMPPI_CLI,
+                                    (d / "out" / "points" / "controller-mppi_seed-1").string()));
+    INFO(q.out);
+    CHECK(q.code == 0);
+    CHECK(fs::exists(d / "out" / "points" / "controller-mppi_seed-1" / "trajectory.png"));
+  }
+  fs::remove_all(d);
+}
+
+TEST_CASE("ramppi study: grid axes, [set], MPPI points shared across risk-only axes, errors") {
+  const fs::path d = scratch("grid");
+  std::ofstream(d / "base.toml") << oval_config("", "[run]\nduration_s = 0.5\n");
+  std::ofstream(d / "grid.toml") << R"(
+[study]
+base = "base.toml"
+seeds = [1]
+[set]
+"controller.horizon" = 10
+[grid]
+"controller.risk.alpha" = [0.3, 0.7]
+"controller.risk.bound" = [0.5]
+risk = [true, false]
+)";
+  const Result dry = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
+                                    (d / "grid.toml").string(), (d / "out").string()));
+  INFO(dry.out);
+  CHECK(dry.code == 0);
+  // 2 RA-MPPI points and one MPPI point (alpha and C_u do not apply to it).
+  CHECK(dry.out.find("3 points") != std::string::npos);
+  CHECK(dry.out.find("alpha-0.3_bound-0.5_risk-true_seed-1") != std::string::npos);
+  CHECK(dry.out.find("risk-false_seed-1  M 192 N 0") != std::string::npos);
+
+  std::ofstream(d / "bad.toml") << "[study]\nbase = \"base.toml\"\n[grid]\n\"controller.nope\" = [1]\n";
+  const Result bad = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
+                                    (d / "bad.toml").string(), (d / "bad").string()));
+  CHECK(bad.code != 0);
+  CHECK(bad.out.find("nope") != std::string::npos);
+  fs::remove_all(d);
+}
