@@ -6,13 +6,18 @@
 
 #include "commands.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/error.hpp"
 #include "ramppi/simulator.hpp"
 
 namespace ramppi::cli {
 
 int cmd_bench(const BenchOptions& o) {
   ControllerConfig cc = load_controller_config(o.config);
-  if (!o.backend.empty()) cc.settings.backend = o.backend;
+  if (!o.backend.empty()) {
+    if (o.backend != "cpu" && o.backend != "cuda")
+      throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
+    cc.settings.backend = o.backend;
+  }
   if (o.samples > 0) cc.settings.samples = o.samples;
   if (o.rollouts >= 0) {
     cc.settings.rollouts = o.rollouts;

@@ -5,13 +5,18 @@
 #include <fstream>
 
 #include "commands.hpp"
+#include "ramppi/error.hpp"
 #include "ramppi/simulator.hpp"
 
 namespace ramppi::cli {
 
 int cmd_run(const RunOptions& o) {
   ControllerConfig cc = load_controller_config(o.config);
-  if (!o.backend.empty()) cc.settings.backend = o.backend;
+  if (!o.backend.empty()) {
+    if (o.backend != "cpu" && o.backend != "cuda")
+      throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
+    cc.settings.backend = o.backend;
+  }
   SimulationConfig sc = load_simulation_config(o.config, cc);
   if (o.duration_s > 0) sc.run.duration_s = static_cast<float>(o.duration_s);
   if (o.laps >= 0) sc.run.laps = o.laps;

@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <set>
+#include <map>
 
 namespace ramppi::cuda {
 
@@ -87,7 +87,7 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
        "#include \"pipeline_settings.hpp\"\n";
 
   // Each plugin's math, once per type.
-  std::set<std::string> seen;
+  std::map<std::string, std::string> seen;  // math type -> plugin name
   std::vector<const PluginInstance*> all = {&c.dynamics};
   for (const auto* list : {&c.running, &c.terminal, &c.risk_costs})
     for (const CostTerm& t : *list) all.push_back(&t.plugin);
@@ -98,7 +98,15 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   }
   for (const PluginInstance* p : all) {
     const PluginDescriptor& d = p->descriptor();
-    if (!seen.insert(d.device_type).second) continue;
+    if (auto it = seen.find(d.device_type); it != seen.end()) {
+      if (it->second != d.name)
+        throw BackendError(fmt::format(
+            "plugins '{}' and '{}' both define the device type '{}': the fused kernel needs "
+            "unique math struct names; rename one of them",
+            it->second, d.name, d.device_type));
+      continue;
+    }
+    seen[d.device_type] = d.name;
     if (!out.plugins.empty()) out.plugins += ", ";
     out.plugins += d.name;
     s += fmt::format("#line 1 \"plugin {} ({})\"\n{}\n", d.name, p->file().filename().string(),

@@ -4,8 +4,9 @@
 // math struct as the plugin carries it (descriptor.device_source, once per type, preceded by
 // a #line directive naming the plugin so compiler messages point at it), then the hooks
 // that call the configured plugin instances with their weights, then the generic kernels
-// (device/pipeline.cuh). Parameter values are not in the source: they live in one
-// constant-memory blob (`ramppi_params`), so the same source serves any parameter values.
+// (device/pipeline.cuh). Parameter values and cost weights are baked into the source as
+// literals (the compiler folds them); RAMPPI_CUDA_PARAMS=constant keeps parameters in a
+// constant-memory blob (`ramppi_params`) instead.
 #pragma once
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@ namespace ramppi::cuda {
 
 struct FusedSource {
   std::string source;                 // CUDA C++ for NVRTC
-  std::vector<unsigned char> params;  // the constant-memory parameter blob
+  std::vector<unsigned char> params;  // the constant-memory parameter blob (used when not baked)
   std::string plugins;                // "dynamic_bicycle, track_boundary, ..." (for messages)
 };
 

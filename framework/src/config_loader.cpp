@@ -79,7 +79,7 @@ void read_controller(TableReader& r, ControllerConfig& c) {
   r.require(N >= 0 && N <= 65536, "rollouts", "must be >= 0 (0 = plain MPPI) and at most 65536");
   s.rollouts = static_cast<int>(N);
   auto K = r.int_or("horizon", s.horizon);
-  r.require(K >= 1 && K <= 100000, "horizon", "must be >= 1");
+  r.require(K >= 1 && K <= 100000, "horizon", "must be in [1, 100000]");
   s.horizon = static_cast<int>(K);
   s.dt_s = static_cast<float>(r.float_or("dt_s", s.dt_s));
   r.require(s.dt_s > 0 && std::isfinite(s.dt_s), "dt_s", "must be > 0");
@@ -132,7 +132,10 @@ void read_controller(TableReader& r, ControllerConfig& c) {
     if (!(s.u_min[j] < s.u_max[j]))
       r.fail("u_max", fmt::format("u_max[{}] = {} must be > u_min[{}] = {}", j, s.u_max[j], j,
                                   s.u_min[j]));
-  s.u_init = read_vector(r, "u_init", nu, std::vector<float>(nu, 0.f));
+  // Default: 0 moved into the limits.
+  std::vector<float> init0(nu);
+  for (int j = 0; j < nu; ++j) init0[j] = std::min(std::max(0.f, s.u_min[j]), s.u_max[j]);
+  s.u_init = read_vector(r, "u_init", nu, init0);
   for (int j = 0; j < nu; ++j)
     r.require(s.u_init[j] >= s.u_min[j] && s.u_init[j] <= s.u_max[j], "u_init",
               "must lie within [u_min, u_max]");

@@ -17,8 +17,10 @@ Controller Controller::from_toml(std::string_view text, const std::string& sourc
 
 Controller::Controller(ControllerConfig config)
     : config_(std::make_unique<ControllerConfig>(std::move(config))) {
-  backend_ = config_->settings.backend == "cuda" ? make_cuda_backend(*config_)
-                                                 : make_cpu_backend(*config_);
+  const std::string& b = config_->settings.backend;
+  if (b != "cpu" && b != "cuda")
+    throw ConfigError(fmt::format("controller.backend = \"{}\": must be \"cpu\" or \"cuda\"", b));
+  backend_ = b == "cuda" ? make_cuda_backend(*config_) : make_cpu_backend(*config_);
 }
 
 Controller::Controller(Controller&&) noexcept = default;

@@ -86,7 +86,12 @@ void bind_params(PluginInstance& inst, const toml::table& table,
     switch (s.type) {
       case ParamType::Float: {
         double v = *r.get_float(s.name);
-        r.require(in_range(s.range, v), s.name, fmt::format("must be {}", rule));
+        r.require(in_range(s.range, v), s.name,
+                  rule.empty() ? std::string("must be finite") : fmt::format("must be {}", rule));
+        r.require(std::isfinite(static_cast<float>(v)) &&
+                      in_range(s.range, static_cast<double>(static_cast<float>(v))),
+                  s.name, fmt::format("is {} as a 32-bit float, outside {}", static_cast<float>(v),
+                                      rule.empty() ? "the finite floats" : rule));
         *reinterpret_cast<float*>(base + s.offset) = static_cast<float>(v);
         break;
       }
@@ -124,7 +129,9 @@ void bind_params(PluginInstance& inst, const toml::table& table,
           r.fail(s.name, fmt::format("needs a multiple of {} numbers ([[...], ...] rows of {})",
                                      s.row, s.row));
         for (double x : v)
-          r.require(in_range(s.range, x), s.name, fmt::format("every element must be {}", rule));
+          r.require(in_range(s.range, x) && std::isfinite(static_cast<float>(x)), s.name,
+                    rule.empty() ? std::string("every element must be finite")
+                                 : fmt::format("every element must be {}", rule));
         float* f = reinterpret_cast<float*>(base + s.offset);
         for (size_t i = 0; i < v.size(); ++i) f[i] = static_cast<float>(v[i]);
         *reinterpret_cast<int*>(base + s.count_offset) = static_cast<int>(v.size());

@@ -61,6 +61,7 @@ SimulationConfig load_simulation_config(const std::filesystem::path& file,
       if (g->size() == 1) p.disturbance.scale.assign(nx, static_cast<float>((*g)[0]));
       else if (g->size() == static_cast<size_t>(nx)) p.disturbance.scale.assign(g->begin(), g->end());
       else r2.fail("scale", fmt::format("needs 1 or {} numbers, got {}", nx, g->size()));
+      for (float x : p.disturbance.scale) r2.require(std::isfinite(x), "scale", "must be finite");
     }
     try {
       p.disturbance.noise =

@@ -49,11 +49,13 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   const float max_ds = r.max_progress_speed_mps * p.dt_s;
   double progress_total = 0;     // metres along the centreline since the start, jumps excluded
   double progress_at_cross = 0;  // progress_total at the last counted line crossing
+  double progress_at_scoring_start = 0;  // progress_total when the warm-up ended
   int line_crossings = 0;        // counted crossings (laps ended), warm-up included
   float last_cross_t = -1e9f;
   float lap_start_t = 0;
   int scored_obstacle = 0, scored_boundary = 0;
   float scored_obs_time = 0, scored_bnd_time = 0;
+  double scored_progress = 0;
   std::deque<std::pair<float, double>> progress_hist;  // (t, progress_total), for stalls
   auto last_report = clock::now();
 
@@ -122,10 +124,12 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
           }
           lap_start_t = tn;
           progress_at_cross = progress_total;
+          if (line_crossings == r.warmup_laps) progress_at_scoring_start = progress_total;
         }
       }
     }
     const bool scoring = !track || line_crossings >= r.warmup_laps;
+    if (scoring && track) scored_progress = progress_total - progress_at_scoring_start;
     if (now_obs && !in_obs) ++s.obstacle_collisions, scored_obstacle += scoring;
     if (now_off && !off) ++s.boundary_violations, scored_boundary += scoring;
     if (now_obs) s.obstacle_time_s += p.dt_s, scored_obs_time += scoring * p.dt_s;
@@ -199,6 +203,12 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   } else if (!track) {
     s.collisions_per_lap = static_cast<float>(s.obstacle_collisions + s.boundary_violations);
   }
+  if (track) {
+    s.scored_distance_laps = static_cast<float>(std::max(0.0, scored_progress) / track->length);
+    if (s.scored_distance_laps > 0)
+      s.collisions_per_lap_distance =
+          static_cast<float>(scored_obstacle + scored_boundary) / s.scored_distance_laps;
+  }
   if (!std::isfinite(s.min_obstacle_clearance_m)) s.min_obstacle_clearance_m = 0;
   s.iteration_ms_median = percentile(iter_ms, 0.5f);
   s.iteration_ms_p90 = percentile(iter_ms, 0.9f);
@@ -235,6 +245,8 @@ std::string summary_json(const RunSummary& s, const std::string& config_file) {
   add("lap_time_std_s", f(s.lap_time_std_s, 4));
   add("collisions_per_lap", f(s.collisions_per_lap, 4));
   add("collision_time_per_lap_s", f(s.collision_time_per_lap_s, 4));
+  add("scored_distance_laps", f(s.scored_distance_laps, 4));
+  add("collisions_per_lap_distance", f(s.collisions_per_lap_distance, 4));
   add("obstacle_collisions", std::to_string(s.obstacle_collisions));
   add("boundary_violations", std::to_string(s.boundary_violations));
   add("scored_obstacle_collisions", std::to_string(s.scored_obstacle_collisions));

@@ -470,6 +470,12 @@ std::vector<Point> make_points(const Study& st) {
     for (long long seed : st.seeds) {
       toml::table doc = base;
       set_path(doc, "controller.threads", toml::value<int64_t>(std::max(1, hw / workers)), where);
+      // The study's laps first: [set], the axes and --set may still override run.*.
+      if (st.laps > 0) {
+        set_path(doc, "run.laps", toml::value<int64_t>(st.laps), where);
+        const long long warm = int_at(doc, "run.warmup_laps", 1);
+        set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s), where);
+      }
       for (const auto& o : st.sets)
         if (o.path != "risk") set_path(doc, o.path, o.value(), where);
       // The risk flag first: MPPI points skip the axes under controller.risk.
@@ -516,11 +522,6 @@ std::vector<Point> make_points(const Study& st) {
         auto* rt = get_path(doc, "controller.risk");
         p.risk = N > 0 && rt && rt->is_table() && rt->as_table()->contains("plugin");
       }
-      if (st.laps > 0) {
-        set_path(doc, "run.laps", toml::value<int64_t>(st.laps), where);
-        const long long warm = int_at(doc, "run.warmup_laps", 1);
-        set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s), where);
-      }
       std::string id;
       for (size_t a = 0; a < st.axes.size(); ++a) {
         if (p.labels[a] == "-") continue;
@@ -548,6 +549,7 @@ std::vector<Point> make_points(const Study& st) {
 const std::vector<std::string> kMetricColumns = {
     "samples", "rollouts", "laps", "invalid_laps", "lap_time_mean_s", "lap_time_std_s",
     "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
+    "scored_distance_laps", "collisions_per_lap_distance",
     "scored_obstacle_collisions", "scored_boundary_violations", "obstacle_collisions",
     "boundary_violations", "obstacle_time_s", "boundary_time_s", "progress_jumps",
     "min_obstacle_clearance_m", "sim_time_s", "iterations", "iteration_ms_median",
@@ -616,6 +618,8 @@ std::vector<std::string> metrics_of(const Point& p, const RunSummary& s, double 
           per_lap(s.scored_obstacle_collisions),
           per_lap(s.scored_boundary_violations),
           driven > 0 ? num(s.collision_time_per_lap_s) : "nan",
+          num(s.scored_distance_laps),
+          s.scored_distance_laps > 0 ? num(s.collisions_per_lap_distance) : "nan",
           std::to_string(s.scored_obstacle_collisions),
           std::to_string(s.scored_boundary_violations),
           std::to_string(s.obstacle_collisions),
@@ -705,9 +709,10 @@ struct Group {
   int failed = 0;
 };
 
-const std::vector<std::string> kAggregated = {"collisions_per_lap", "obstacle_per_lap",
-                                              "boundary_per_lap", "collision_time_per_lap_s",
-                                              "lap_time_mean_s", "laps", "iteration_ms_median"};
+const std::vector<std::string> kAggregated = {
+    "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
+    "collisions_per_lap_distance", "scored_distance_laps", "lap_time_mean_s", "laps",
+    "iteration_ms_median"};
 
 struct Aggregate {
   std::vector<std::string> axes;
@@ -747,12 +752,22 @@ Aggregate aggregate(const Table& t) {
   for (auto& g : ag.groups) {
     for (const auto& m : kAggregated) {
       std::vector<double> v;
-      const int c = t.col(m);
+      const int c = t.col(m), dist_col = t.col("scored_distance_laps");
+      if (c < 0 || dist_col < 0) {
+        g.stats[m] = Stat{};
+        continue;
+      }
       for (int i : g.rows) {
         const auto& r = t.rows[i];
         const bool drove = std::atoi(r[laps_col].c_str()) + std::atoi(r[inv_col].c_str()) > 0;
-        const bool per_lap = m != "laps" && m != "iteration_ms_median";
-        if (c >= 0 && (drove || !per_lap)) v.push_back(std::atof(r[c].c_str()));
+        const bool per_lap = m != "laps" && m != "iteration_ms_median" && m != "scored_distance_laps";
+        if (m == "collisions_per_lap_distance") {
+          // Per distance: every run that drove a scored metre counts, failed or not.
+          const double dist = std::atof(r[dist_col].c_str());
+          if (dist > 0) v.push_back(std::atof(r[c].c_str()));
+          continue;
+        }
+        if (drove || !per_lap) v.push_back(std::atof(r[c].c_str()));
       }
       g.stats[m] = stat_of(v);
     }
@@ -788,7 +803,8 @@ std::string format_table(const Aggregate& ag) {
   std::vector<std::string> head;
   for (auto& a : ag.axes) head.push_back(short_name(a));
   for (const char* h : {"ctrl", "runs", "fail", "laps", "coll/lap (95% CI)", "obst/lap", "bnd/lap",
-                        "coll s/lap", "lap s (95% CI)", "iter ms", "coll ratio", "lap ratio"})
+                        "coll s/lap", "dist laps", "coll/dist-lap", "lap s (95% CI)", "iter ms",
+                        "coll ratio", "dist ratio", "lap ratio"})
     head.push_back(h);
   cells.push_back(head);
   for (const auto& g : ag.groups) {
@@ -801,13 +817,19 @@ std::string format_table(const Aggregate& ag) {
     r.push_back(num(g.stats.at("obstacle_per_lap").mean, 3));
     r.push_back(num(g.stats.at("boundary_per_lap").mean, 3));
     r.push_back(num(g.stats.at("collision_time_per_lap_s").mean, 3));
+    // Total scored distance over the seeds, in laps.
+    r.push_back(num(g.stats.at("scored_distance_laps").mean * g.stats.at("scored_distance_laps").n, 1));
+    r.push_back(pm(g.stats.at("collisions_per_lap_distance"), 3));
     r.push_back(pm(g.stats.at("lap_time_mean_s"), 3));
     r.push_back(num(g.stats.at("iteration_ms_median").mean, 2));
     if (g.baseline >= 0) {
       const Group& b = ag.groups[g.baseline];
-      r.push_back(num(g.stats.at("collisions_per_lap").mean / b.stats.at("collisions_per_lap").mean, 3));
-      r.push_back(num(g.stats.at("lap_time_mean_s").mean / b.stats.at("lap_time_mean_s").mean, 3));
+      auto ratio = [&](const char* m) { return num(g.stats.at(m).mean / b.stats.at(m).mean, 3); };
+      r.push_back(ratio("collisions_per_lap"));
+      r.push_back(ratio("collisions_per_lap_distance"));
+      r.push_back(ratio("lap_time_mean_s"));
     } else {
+      r.push_back("");
       r.push_back("");
       r.push_back("");
     }
@@ -828,8 +850,10 @@ std::string format_table(const Aggregate& ag) {
       o += std::string(total - 2, '-') + "\n";
     }
   }
-  o += "coll/lap: scored collision events (obstacle entries + track exits) per lap, mean over "
-       "seeds +- 95% CI (t); ratios: RA-MPPI / the matching MPPI baseline.\n";
+  o += "coll/lap: scored collision events (obstacle entries + track exits) per scored lap, mean "
+       "over seeds +- 95% CI (t); dist laps: scored distance driven, in track lengths, all seeds; "
+       "coll/dist-lap: collisions per track length driven (partial laps of failed runs "
+       "included); ratios: RA-MPPI / the matching MPPI baseline.\n";
   return o;
 }
 
@@ -839,6 +863,7 @@ void write_aggregate(const fs::path& dir, const Aggregate& ag) {
   h.insert(h.end(), {"risk", "runs", "failed", "baseline"});
   for (auto& m : kAggregated) h.push_back(m + "_mean"), h.push_back(m + "_ci");
   h.push_back("collision_ratio");
+  h.push_back("collision_distance_ratio");
   h.push_back("lap_time_ratio");
   std::string o = csv_line(h);
   for (size_t i = 0; i < ag.groups.size(); ++i) {
@@ -852,11 +877,10 @@ void write_aggregate(const fs::path& dir, const Aggregate& ag) {
     for (auto& m : kAggregated) r.push_back(num(g.stats.at(m).mean)), r.push_back(num(g.stats.at(m).ci));
     if (g.baseline >= 0) {
       const Group& b = ag.groups[g.baseline];
-      r.push_back(num(g.stats.at("collisions_per_lap").mean / b.stats.at("collisions_per_lap").mean));
-      r.push_back(num(g.stats.at("lap_time_mean_s").mean / b.stats.at("lap_time_mean_s").mean));
+      for (const char* m : {"collisions_per_lap", "collisions_per_lap_distance", "lap_time_mean_s"})
+        r.push_back(num(g.stats.at(m).mean / b.stats.at(m).mean));
     } else {
-      r.push_back("");
-      r.push_back("");
+      r.insert(r.end(), {"", "", ""});
     }
     o += csv_line(r);
   }

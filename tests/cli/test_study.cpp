@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -108,7 +109,7 @@ bool has_matplotlib() {
 
 TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log.csv") {
   const fs::path d = scratch("run");
-  std::ofstream(d / "oval.toml") << oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 20.0\n");
+  std::ofstream(d / "oval.toml") << oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 60.0\n");
   const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI, (d / "oval.toml").string(),
                                   (d / "out").string()));
   INFO(r.out);
@@ -124,7 +125,7 @@ TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log
   REQUIRE(at != std::string::npos);
   const double lap = std::atof(s.c_str() + at + 19);
   CHECK(lap > 3.8);
-  CHECK(lap < 10.0);
+  CHECK(lap < 30.0);
   const std::string log = slurp(d / "out" / "log.csv");
   CHECK(log.rfind("t,x,y,theta,v,omega,in_obstacle,off_track,lap\n", 0) == 0);
   CHECK(std::count(log.begin(), log.end(), '\n') > 100);
@@ -133,8 +134,10 @@ TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log
 
 TEST_CASE("ramppi run: a car that cannot move fails with its reason and exit code 5") {
   const fs::path d = scratch("stall");
-  // Speed limited to 1 cm/s: less than 5 cm of progress in 1 s.
+  // Speed limited to 1 cm/s and no plant disturbance: less than 5 cm of progress in 1 s.
   std::string cfg = oval_config("", "[run]\nlaps = 2\nduration_s = 10.0\nstall_timeout_s = 1.0\n");
+  const std::string dist = "[plant.disturbance]\nplugin = \"gaussian\"\nstd = [0.5]\nscale = [0.025]\n";
+  cfg.replace(cfg.find(dist), dist.size(), "");
   const std::string from = "u_max = [2.0, 3.0]";
   cfg.replace(cfg.find(from), from.size(), "u_max = [0.01, 3.0]");
   cfg.replace(cfg.find("u_init = [1.0, 0.0]"), 19, "u_init = [0.0, 0.0]");

@@ -83,7 +83,7 @@ TEST_CASE("ranges are checked") {
   CHECK(has(error_of(with("samples = 8", "samples = 8\nrollouts = -1")), "controller.rollouts = -1: must be >= 0"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = -1.0")), "controller.lambda = -1.0: must be > 0"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = 0.0")), "must be > 0"));
-  CHECK(has(error_of(with("horizon = 5", "horizon = 0")), "controller.horizon = 0: must be >= 1"));
+  CHECK(has(error_of(with("horizon = 5", "horizon = 0")), "controller.horizon = 0: must be in [1, 100000]"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\neta = 1.0")), "controller.eta = 1.0: must be in [0, 1)"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\ngamma = 1.0")), "must be in [0, lambda]"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\ndt_s = 0.0")), "controller.dt_s = 0.0: must be > 0"));

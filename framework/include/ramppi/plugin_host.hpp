@@ -1,8 +1,9 @@
 // Finding and loading plugin shared libraries (Boost.DLL), and binding their parameters.
 //
 // A config names a plugin, e.g. "cvar"; the host looks for the file `ramppi_cvar.so` in,
-// in order: the config's `plugin_path` entries, $RAMPPI_PLUGIN_PATH (colon-separated), the
-// build tree's plugins folder, the install prefix's lib/ramppi/plugins. Libraries stay
+// in order: the config's `plugin_path` entries, $RAMPPI_PLUGIN_PATH (colon-separated), then
+// beside libramppi.so (<libdir>/../plugins for a build tree, <libdir>/ramppi/plugins for an
+// install, so moved trees work), then the build tree and install prefix it was built for. Libraries stay
 // loaded until the host is destroyed (in practice, process exit).
 #pragma once
 #include <filesystem>

@@ -90,6 +90,9 @@ struct RunSummary {
   float collisions_per_lap = 0;      // scored (obstacle entries + boundary exits) / scored laps
                                      // driven (laps + invalid_laps)
   float collision_time_per_lap_s = 0;
+  float scored_distance_laps = 0;    // scored centreline progress / track length (partial laps
+                                     // of a failed run included)
+  float collisions_per_lap_distance = 0;  // scored collisions / scored_distance_laps
   bool goal_reached = false;
   float goal_time_s = 0;
   bool failed = false;

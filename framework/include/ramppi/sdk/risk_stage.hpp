@@ -9,7 +9,9 @@ namespace ramppi {
 RAMPPI_HD inline float variance_scaled(float L, float mean, float B) { return B * (L - mean) + mean; }
 
 // The paper's (14)-(15), (17): S~ = S + A rho when rho > C_u, else S.
+// A non-finite rho (a risk plugin's NaN) makes S~ non-finite, so the sample gets no weight.
 RAMPPI_HD inline float penalised_cost(float S, float rho, float bound, float penalty) {
+  if (!(rho - rho == 0.f)) return rho + S;
   return rho > bound ? S + penalty * rho : S;
 }
 
