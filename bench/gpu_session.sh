@@ -37,6 +37,8 @@ bench "RA 1024x100 fast math" /tmp/fast.toml --rollouts 100
 bench "RA 1024x500 fast math" /tmp/fast.toml --rollouts 500
 bench "MPPI 307200 fast math" /tmp/fast.toml --rollouts 0 --samples 307200
 RAMPPI_CUDA_PARAMS=constant bench "RA 1024x300 params in constant" $cfg
+echo "== the out-of-tree plugin (examples/out_of_tree_risk, built against the build tree) on the GPU"
+$b bench examples/out_of_tree_risk/example.toml --backend cuda --iterations 100 --warmup 5 | grep -E "iteration ms|backend"
 echo "== per kernel (events)"
 RAMPPI_CUDA_PROFILE=1 $b bench $cfg --iterations 100 --warmup 5 2>&1 | grep -E "profile"
 RAMPPI_CUDA_PROFILE=1 $b bench $cfg --rollouts 0 --samples 307200 --iterations 100 --warmup 5 2>&1 | grep -E "profile"

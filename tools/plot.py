@@ -57,19 +57,34 @@ def draw_world(ax, world):
     ax.set_ylabel("y (m)")
 
 
+def warmup_laps(run_dir):
+    """run.warmup_laps of the run's config.toml (default 1)."""
+    try:
+        import tomllib
+        with open(os.path.join(run_dir, "config.toml"), "rb") as f:
+            return int(tomllib.load(f).get("run", {}).get("warmup_laps", 1))
+    except Exception:  # no tomllib (python < 3.11) or no config.toml
+        return 1
+
+
 def read_log(path, scored_only=True):
-    """(xs, ys) of the plant's position, split at the laps; the warm-up lap left out."""
-    xs, ys = [], []
+    """(xs, ys) of the plant's position; the warm-up laps left out (all of it when the run
+    never got past them)."""
+    warm = warmup_laps(os.path.dirname(path)) if scored_only else 0
+    xs, ys, all_x, all_y = [], [], [], []
     with open(path, newline="") as f:
         r = csv.reader(f)
         head = next(r)
         lap_col = head.index("lap") if "lap" in head else None
         for row in r:
-            if scored_only and lap_col is not None and int(row[lap_col]) < 1:
+            x, y = float(row[1]), float(row[2])
+            all_x.append(x)
+            all_y.append(y)
+            if lap_col is not None and int(row[lap_col]) < warm:
                 continue
-            xs.append(float(row[1]))
-            ys.append(float(row[2]))
-    return xs, ys
+            xs.append(x)
+            ys.append(y)
+    return (xs, ys) if xs else (all_x, all_y)
 
 
 def plot_run(d):
@@ -143,6 +158,12 @@ def plot_study(d):
     if len(other) <= 1 and pair:
         axis = other[0] if other else None
         levels = sorted({g[axis] for g in ra}, key=label_sort_key) if axis else [""]
+        # Collisions per scored lap; per track length driven when some group completed no lap
+        # (runs that stalled: their partial laps still count there).
+        metric = "collisions_per_lap"
+        if any(math.isnan(fnum(g[metric + "_mean"])) for g in agg):
+            metric = "collisions_per_lap_distance"
+        ratio_key = "collision_ratio" if metric == "collisions_per_lap" else "collision_distance_ratio"
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
         w = 0.38
         for k, lv in enumerate(levels):
@@ -152,25 +173,28 @@ def plot_study(d):
             b = base_of(g)
             for off, grp, colour, name in ((-w / 2, b, MPPI_COLOUR, "MPPI"), (w / 2, g, RA_COLOUR, "RA-MPPI")):
                 lab = name if k == 0 else None
-                a1.bar(k + off, fnum(grp["collisions_per_lap_mean"]), w,
-                       yerr=fnum(grp["collisions_per_lap_ci"]), color=colour, label=lab, capsize=3)
+                a1.bar(k + off, fnum(grp[metric + "_mean"]), w,
+                       yerr=fnum(grp[metric + "_ci"]), color=colour, label=lab, capsize=3)
                 a2.bar(k + off, fnum(grp["lap_time_mean_s_mean"]), w,
                        yerr=fnum(grp["lap_time_mean_s_ci"]), color=colour, label=lab, capsize=3)
-            ratio = fnum(g["collision_ratio"])
+            ratio = fnum(g[ratio_key])
             if not math.isnan(ratio):
                 a1.annotate("{:.0f}%".format(100 * (1 - ratio)) + " fewer" if ratio < 1 else
                             "{:.0f}% more".format(100 * (ratio - 1)),
-                            (k, max(fnum(g["collisions_per_lap_mean"]), fnum(b["collisions_per_lap_mean"]))),
+                            (k, max(fnum(g[metric + "_mean"]), fnum(b[metric + "_mean"]))),
                             ha="center", va="bottom", fontsize=8, xytext=(0, 8), textcoords="offset points")
         for a in (a1, a2):
             a.set_xticks(range(len(levels)))
             a.set_xticklabels(levels if axis else ["RA-MPPI vs MPPI"])
             if axis:
                 a.set_xlabel(axis)
-        a1.set_ylabel("collisions per lap")
+        a1.set_ylabel("collisions per lap" if metric == "collisions_per_lap"
+                      else "collisions per track length driven")
         a2.set_ylabel("lap time (s)")
         a1.legend(fontsize=8)
-        a1.set_title("collisions per lap (mean, 95% CI over seeds)", fontsize=9)
+        a1.set_title("{} (mean, 95% CI over seeds)".format(
+            "collisions per lap" if metric == "collisions_per_lap" else "collisions per track length"),
+            fontsize=9)
         a2.set_title("lap time", fontsize=9)
         out = os.path.join(d, "collisions.png")
         fig.tight_layout()
@@ -184,7 +208,11 @@ def plot_study(d):
         ys = sorted({g[ya] for g in ra}, key=label_sort_key)
         xs = sorted({g[xa] for g in ra}, key=label_sort_key)
         fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
-        for a, key, title in ((axs[0], "collision_ratio", "collision ratio RA-MPPI / MPPI"),
+        ckey = "collision_ratio"
+        if any(math.isnan(fnum(g[ckey])) for g in ra):
+            ckey = "collision_distance_ratio"
+        for a, key, title in ((axs[0], ckey, "collision ratio RA-MPPI / MPPI" +
+                               ("" if ckey == "collision_ratio" else " (per track length)")),
                               (axs[1], "lap_time_ratio", "lap time ratio RA-MPPI / MPPI")):
             grid = [[float("nan")] * len(xs) for _ in ys]
             for g in ra:

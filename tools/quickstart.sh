@@ -6,5 +6,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/install_deps.sh
 tools/build.sh
-build/ramppi study configs/studies/quickstart.toml --out out/quickstart
+build/ramppi study configs/studies/quick.toml --out out/quickstart
 echo "plots and results: out/quickstart/ (results.csv, table.txt, *.png)"
