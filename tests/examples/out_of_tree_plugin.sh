@@ -4,7 +4,7 @@ set -euo pipefail
 src=$1 build=$2 ramppi=$3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cp -r "$src/examples/out_of_tree_risk/." "$work/"
+(cd "$src/examples/out_of_tree_risk" && tar --exclude=./build -cf - .) | tar -xf - -C "$work"
 cmake -S "$work" -B "$work/build" -Dramppi_DIR="$build" >/dev/null
 cmake --build "$work/build" >/dev/null
 test -f "$work/build/ramppi_upper_semideviation.so"
