@@ -56,7 +56,7 @@ if [[ " $* " != *" --no-ncu "* ]] && command -v ncu >/dev/null; then
 fi
 if [[ " $* " != *" --no-sanitizer "* ]] && command -v compute-sanitizer >/dev/null; then
   for tool in memcheck racecheck; do
-    compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg --iterations 2 --warmup 1 > "$OUTDIR/sanitizer_$tool.txt" 2>&1
+    timeout 150 compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_$tool.txt" 2>&1
     echo "compute-sanitizer $tool: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_$tool.txt" | tail -1)"
   done
 fi

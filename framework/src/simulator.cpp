@@ -237,10 +237,10 @@ std::string summary_json(const RunSummary& s, const std::string& config_file) {
   auto f = [](double v, int digits) {
     return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string("null");
   };
-  add("config", "\"" + esc(config_file) + "\"");
+  add("config", fmt::format("\"{}\"", esc(config_file)));
   add("laps", std::to_string(s.laps));
   add("invalid_laps", std::to_string(s.invalid_laps));
-  add("lap_times_s", "[" + laps + "]");
+  add("lap_times_s", fmt::format("[{}]", laps));
   add("lap_time_mean_s", f(s.lap_time_mean_s, 4));
   add("lap_time_std_s", f(s.lap_time_std_s, 4));
   add("collisions_per_lap", f(s.collisions_per_lap, 4));
@@ -258,7 +258,7 @@ std::string summary_json(const RunSummary& s, const std::string& config_file) {
   add("goal_reached", s.goal_reached ? "true" : "false");
   add("goal_time_s", f(s.goal_time_s, 3));
   add("failed", s.failed ? "true" : "false");
-  add("failure", "\"" + esc(s.failure) + "\"");
+  add("failure", fmt::format("\"{}\"", esc(s.failure)));
   add("sim_time_s", f(s.sim_time_s, 3));
   add("iterations", std::to_string(s.iterations));
   add("iteration_ms_median", f(s.iteration_ms_median, 4));

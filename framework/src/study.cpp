@@ -72,9 +72,9 @@ std::string world_json(const WorldData& world) {
   if (const Track* t = world.track.get()) {
     o += fmt::format("  \"track\": {{\n    \"name\": \"{}\",\n    \"length_m\": {:.4f},\n",
                      json_escape(t->name), t->length);
-    o += "    \"centreline\": " + json_floats(t->xy) + ",\n";
-    o += "    \"left\": " + json_floats(t->boundary(true)) + ",\n";
-    o += "    \"right\": " + json_floats(t->boundary(false)) + ",\n";
+    o += fmt::format("    \"centreline\": {},\n", json_floats(t->xy));
+    o += fmt::format("    \"left\": {},\n", json_floats(t->boundary(true)));
+    o += fmt::format("    \"right\": {},\n", json_floats(t->boundary(false)));
     // The start/finish line: across the track at s = 0, to the walls on both sides.
     const Track::Pose p = t->pose_at(0.f);
     const float nx = -std::sin(p.heading), ny = std::cos(p.heading);
@@ -443,7 +443,7 @@ Study load_study(const StudyOptions& o) {
     const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
     toml::table holder;
     try {
-      holder = toml::parse("v = " + text);
+      holder = toml::parse(fmt::format("v = {}", text));
     } catch (const toml::parse_error&) {
       holder.insert_or_assign("v", text);  // a bare word: a string
     }
@@ -1024,7 +1024,7 @@ int run_study(const StudyOptions& o) {
       if (bar) fmt::print(stderr, "\r\033[K");
       fmt::print("[{}/{}] {}: {} laps, {} collisions/lap, lap {} s, {:.1f} ms/iteration, {:.0f} s{}\n",
                  n, todo.size(), p.id, s.laps, num(s.collisions_per_lap, 3), num(s.lap_time_mean_s, 3),
-                 s.iteration_ms_median, wall, s.failed ? ", FAILED: " + s.failure : "");
+                 s.iteration_ms_median, wall, s.failed ? fmt::format(", FAILED: {}", s.failure) : std::string());
       std::fflush(stdout);
     }
   };

@@ -72,7 +72,8 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
       CAPTURE(dS);
       CAPTURE(drho);
       CAPTURE(dctl);
-      CHECK(du <= 1e-5f);
+      // Iteration 0 samples around the same V; later V carries the previous weights' rounding.
+      CHECK(du <= (it == 0 ? 1e-5f : 1e-4f));
       CHECK(dS <= 1e-3f);
       if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
       CHECK(dctl <= 2e-2f);
