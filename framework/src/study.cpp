@@ -419,10 +419,10 @@ Study load_study(const StudyOptions& o) {
           throw ConfigError(fmt::format("{}:{}: variants.{}.{}: write the variant as a table of "
                                         "overrides, {{ \"key\" = value, ... }}",
                                         source, line_of(*vnode), name, vname));
+        // Each entry of a variant is one override, its value as it stands (a table replaces
+        // the whole table there: "disturbance" = { plugin = "uniform", ... }).
         Level lv{vname, {}};
-        std::vector<std::pair<std::string, const toml::node*>> flat;
-        flatten(*vt, "", flat);
-        for (auto& [p, v] : flat) {
+        for (auto& [p, v] : ordered(*vt)) {
           lv.overrides.push_back(make_override(p, *v));
           if (p.rfind("controller.risk", 0) != 0) ax.risk_only = false;
         }
@@ -939,7 +939,8 @@ int run_study(const StudyOptions& o) {
     if (fs::exists(pd / "row.csv") && fs::exists(pd / "config.toml")) {
       if (read_text(pd / "config.toml") == points[i].config_text) {
         Table t = read_table(pd / "row.csv");
-        if (t.header == header && t.rows.size() == 1) {
+        // A point that could not run (an error) is run again.
+        if (t.header == header && t.rows.size() == 1 && t.rows[0].back().rfind("error: ", 0) != 0) {
           rows[i] = t.rows[0];
           ++reused;
           continue;

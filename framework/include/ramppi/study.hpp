@@ -18,8 +18,9 @@
 //   mppi = { risk = false }
 //
 // Keys are dotted paths into the config ("cost.1.weight" indexes [[cost]]); the value replaces
-// what is there (a table value replaces the whole table). Nested tables are flattened to dotted
-// paths until a key that itself contains a dot.
+// what is there (a table value replaces the whole table). Each entry of a variant is one
+// override as written; in [grid] and [set] nested tables are flattened to dotted paths until a
+// key that itself contains a dot. A point that could not run (an error) is run again.
 #pragma once
 #include <filesystem>
 #include <functional>
