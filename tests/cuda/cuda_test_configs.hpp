@@ -119,6 +119,33 @@ inline std::vector<std::pair<std::string, std::string>> cuda_configs() {
   uni.replace(uni.find("u_min = [-1.0, -0.47]"), 21, "u_min = [0.0, -3.0]");
   uni.replace(uni.find("u_max = [1.0, 0.47]"), 19, "u_max = [2.0, 3.0]");
   v.push_back({"unicycle", uni});
+#ifdef RAMPPI_FIXTURE_DIR
+  // A dynamics plugin with its own disturbed step (tests/framework/fixtures/multiplicative.cpp).
+  v.push_back({"custom_disturbed_step", fmt::format(R"(
+plugin_path = ["{}"]
+[dynamics]
+plugin = "multiplicative"
+[controller]
+samples = 64
+rollouts = 16
+horizon = 8
+dt_s = 0.1
+control_std = [0.5]
+u_min = [-1.0]
+u_max = [1.0]
+[controller.risk]
+plugin = "cvar"
+alpha = 0.5
+bound = 0.0
+[[cost]]
+plugin = "quadratic"
+target = [0.5]
+q = [1.0]
+[disturbance]
+plugin = "gaussian"
+std = [0.3]
+)", RAMPPI_FIXTURE_DIR)});
+#endif
   return v;
 }
 

@@ -56,6 +56,7 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
     std::vector<float> x(cpu.state_dim(), 0.f);
     if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
     if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
+    if (cpu.state_dim() == 1) x = {0.f};
     for (int it = 0; it < 3; ++it) {
       const auto uc = cpu.compute(x), ug = gpu.compute(x);
       const auto& dc = cpu.diagnostics();

@@ -287,3 +287,38 @@ TEST_CASE("a non-finite state is refused; diverging samples never produce a NaN 
   CHECK(std::isfinite(u[0]));
   CHECK(std::isfinite(u[1]));
 }
+
+TEST_CASE("a dynamics plugin's own disturbed step replaces x' = F(x, u) + g w") {
+  // x~_{k+1} = x~_k + u dt (1 + w_k) with w_0 = n (rollout index), w_k = 0 after; u = 1 (the
+  // limits pin it), dt = 0.5, l(x) = x^2, K = 3:
+  // x~_1 = 0.5 (1 + n), x~_2 = x~_1 + 0.5, L_n = 0 + x~_1^2 + x~_2^2.
+  // N = 2: L_0 = 0.25 + 1 = 1.25, L_1 = 1 + 2.25 = 3.25; the mean risk is 2.25.
+  // (The default additive step would give x~_1 = 0.5 + n g instead.)
+  const std::string cfg = fmt::format(R"(
+plugin_path = ["{}"]
+[dynamics]
+plugin = "multiplicative"
+[controller]
+samples = 2
+rollouts = 2
+horizon = 3
+dt_s = 0.5
+control_std = [1e-6]
+u_min = [0.999999]
+u_max = [1.0]
+u_init = [1.0]
+[controller.risk]
+plugin = "mean"
+bound = 100.0
+[[cost]]
+plugin = "quadratic"
+q = [1.0]
+[disturbance]
+plugin = "rollout_index"
+scale = [7.0]
+)",
+                                      RAMPPI_FIXTURE_DIR);
+  Controller c = Controller::from_toml(cfg);
+  c.compute(std::vector<float>{0.f});
+  CHECK(c.diagnostics().risk[0] == doctest::Approx(2.25).epsilon(1e-4));
+}
