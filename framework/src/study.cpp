@@ -730,7 +730,8 @@ Aggregate aggregate(const Table& t) {
     std::map<std::string, std::set<std::string>> m;
     std::set<std::string> values;
     for (auto& r : t.rows) m[r[1 + a]].insert(r[risk_col]), values.insert(r[risk_col]);
-    bool decides = values.size() == 2;
+    // ("-": an axis MPPI points leave out, such as alpha, decides nothing.)
+    bool decides = values.size() == 2 && !m.count("-");
     for (auto& [l, s] : m) decides &= s.size() == 1;
     ag.risk_axis.push_back(decides);
   }
@@ -954,6 +955,7 @@ int run_study(const StudyOptions& o) {
   fmt::print("study {}: {} points ({} axes x {} seeds), {} done before, {} to run{}, {} workers\n",
              st.file.string(), points.size(), st.axes.size(), st.seeds.size(), reused, todo.size(),
              changed ? fmt::format(" ({} with a changed config)", changed) : "", workers);
+  std::fflush(stdout);
   if (o.dry_run) {
     for (size_t i = 0; i < points.size(); ++i)
       fmt::print("  {} {}  M {} N {}\n", rows[i].empty() ? "run " : "done", points[i].id,

@@ -232,6 +232,8 @@ seeds = [1]
 "controller.risk.alpha" = [0.3, 0.7]
 "controller.risk.bound" = [0.5]
 risk = [true, false]
+[variants.noise]
+uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [0.05] } }
 )";
   const Result dry = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
                                     (d / "grid.toml").string(), (d / "out").string()));
@@ -239,8 +241,24 @@ risk = [true, false]
   CHECK(dry.code == 0);
   // 2 RA-MPPI points and one MPPI point (alpha and C_u do not apply to it).
   CHECK(dry.out.find("3 points") != std::string::npos);
-  CHECK(dry.out.find("alpha-0.3_bound-0.5_risk-true_seed-1") != std::string::npos);
-  CHECK(dry.out.find("risk-false_seed-1  M 192 N 0") != std::string::npos);
+  CHECK(dry.out.find("alpha-0.3_bound-0.5_risk-true_noise-uni_seed-1") != std::string::npos);
+  CHECK(dry.out.find("risk-false_noise-uni_seed-1  M 192 N 0") != std::string::npos);
+
+  // A variant's table value replaces the whole table: the uniform noise has no `std`.
+  const Result run = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
+                                    (d / "grid.toml").string(), (d / "out").string()));
+  INFO(run.out);
+  CHECK(run.code == 0);
+  CHECK(run.out.find("error") == std::string::npos);
+  const std::string pc =
+      slurp(d / "out" / "points" / "alpha-0.7_bound-0.5_risk-true_noise-uni_seed-1" / "config.toml");
+  CHECK(pc.find("plugin = 'uniform'") != std::string::npos);
+  CHECK(pc.find("horizon = 10") != std::string::npos);
+  const auto dist = pc.find("\ndisturbance = {");  // written as the inline table it was given
+  REQUIRE(dist != std::string::npos);
+  const std::string line = pc.substr(dist + 1, pc.find('\n', dist + 1) - dist - 1);
+  CHECK(line.find("uniform") != std::string::npos);
+  CHECK(line.find("std") == std::string::npos);
 
   std::ofstream(d / "bad.toml") << "[study]\nbase = \"base.toml\"\n[grid]\n\"controller.nope\" = [1]\n";
   const Result bad = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,

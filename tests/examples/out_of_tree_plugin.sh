@@ -9,8 +9,11 @@ cmake -S "$work" -B "$work/build" -Dramppi_DIR="$build" >/dev/null
 cmake --build "$work/build" >/dev/null
 test -f "$work/build/ramppi_upper_semideviation.so"
 # The host lists it, validates a config naming it, and runs a controller with it.
-"$ramppi" plugins --path "$work/build" | grep -q "upper_semideviation"
-"$ramppi" validate "$work/example.toml" | grep -q "metric upper_semideviation"
+# (output to files first: grep -q would close the pipe early and pipefail would see SIGPIPE)
+"$ramppi" plugins --path "$work/build" > "$work/plugins.txt"
+grep -q "upper_semideviation" "$work/plugins.txt"
+"$ramppi" validate "$work/example.toml" > "$work/validate.txt"
+grep -q "metric upper_semideviation" "$work/validate.txt"
 "$ramppi" run "$work/example.toml" --out "$work/run" --quiet
 grep -q '"iterations"' "$work/run/summary.json"
 # A wrong parameter is reported against the plugin's own table.
