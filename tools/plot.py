@@ -31,6 +31,12 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
+def ferr(v):
+    """A confidence half-width for an error bar (0 where there is none)."""
+    x = fnum(v)
+    return 0.0 if math.isnan(x) else x
+
+
 def fnum(v):
     try:
         x = float(v)
@@ -106,9 +112,12 @@ def plot_run(d):
     print("wrote " + out)
 
 
-def label_sort_key(v):
-    x = fnum(v)
-    return (0, x, "") if not math.isnan(x) else (1, 0.0, v)
+def ordered_levels(values):
+    """Numeric labels in numeric order; otherwise in the order they first appear."""
+    seen = list(dict.fromkeys(values))
+    if all(not math.isnan(fnum(v)) for v in seen):
+        return sorted(seen, key=fnum)
+    return seen
 
 
 def plot_study(d):
@@ -157,7 +166,7 @@ def plot_study(d):
     # 2. Collisions per lap (and lap time) per level of the one other axis.
     if len(other) <= 1 and pair:
         axis = other[0] if other else None
-        levels = sorted({g[axis] for g in ra}, key=label_sort_key) if axis else [""]
+        levels = ordered_levels([g[axis] for g in ra]) if axis else [""]
         # Collisions per scored lap; per track length driven when some group completed no lap
         # (runs that stalled: their partial laps still count there).
         metric = "collisions_per_lap"
@@ -174,9 +183,10 @@ def plot_study(d):
             for off, grp, colour, name in ((-w / 2, b, MPPI_COLOUR, "MPPI"), (w / 2, g, RA_COLOUR, "RA-MPPI")):
                 lab = name if k == 0 else None
                 a1.bar(k + off, fnum(grp[metric + "_mean"]), w,
-                       yerr=fnum(grp[metric + "_ci"]), color=colour, label=lab, capsize=3)
-                a2.bar(k + off, fnum(grp["lap_time_mean_s_mean"]), w,
-                       yerr=fnum(grp["lap_time_mean_s_ci"]), color=colour, label=lab, capsize=3)
+                       yerr=ferr(grp[metric + "_ci"]), color=colour, label=lab, capsize=3)
+                if not math.isnan(fnum(grp["lap_time_mean_s_mean"])):  # no valid lap: no bar
+                    a2.bar(k + off, fnum(grp["lap_time_mean_s_mean"]), w,
+                           yerr=ferr(grp["lap_time_mean_s_ci"]), color=colour, label=lab, capsize=3)
             ratio = fnum(g[ratio_key])
             if not math.isnan(ratio):
                 a1.annotate("{:.0f}%".format(100 * (1 - ratio)) + " fewer" if ratio < 1 else
@@ -188,6 +198,8 @@ def plot_study(d):
             a.set_xticklabels(levels if axis else ["RA-MPPI vs MPPI"])
             if axis:
                 a.set_xlabel(axis)
+        lo, hi = a1.get_ylim()
+        a1.set_ylim(min(lo, 0.0), hi * 1.15)
         a1.set_ylabel("collisions per lap" if metric == "collisions_per_lap"
                       else "collisions per track length driven")
         a2.set_ylabel("lap time (s)")
@@ -205,8 +217,8 @@ def plot_study(d):
     # 3. Heat maps over two axes (e.g. C_u x alpha): collision ratio, lap time ratio.
     if len(other) == 2:
         ya, xa = other
-        ys = sorted({g[ya] for g in ra}, key=label_sort_key)
-        xs = sorted({g[xa] for g in ra}, key=label_sort_key)
+        ys = ordered_levels([g[ya] for g in ra])
+        xs = ordered_levels([g[xa] for g in ra])
         fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
         ckey = "collision_ratio"
         if any(math.isnan(fnum(g[ckey])) for g in ra):

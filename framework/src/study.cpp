@@ -768,6 +768,7 @@ Aggregate aggregate(const Table& t) {
           if (dist > 0) v.push_back(std::atof(r[c].c_str()));
           continue;
         }
+        if (m == "lap_time_mean_s" && std::atoi(r[laps_col].c_str()) == 0) continue;  // no valid lap
         if (drove || !per_lap) v.push_back(std::atof(r[c].c_str()));
       }
       g.stats[m] = stat_of(v);
