@@ -15,18 +15,24 @@
 
 namespace ramppi {
 
-// Lines 4-9 of Algorithm 1 for one step k, shared by both rollout kernels:
-// eps = chol z (white) or the running sum of chol z dt (integrated).
-__device__ __forceinline__ void exploration_step(int m, int k, unsigned iteration,
-                                                 float* eps) {
+// Lines 4-9 of Algorithm 1 for one step k: e = chol(Sigma) z for sample m, step k.
+__device__ __forceinline__ void exploration_raw(int m, int k, unsigned iteration, float* e) {
   RngStream rng(RS.seed, kRngExploration, iteration, m, 0, k);
   float z[RAMPPI_NU];
   for (int j = 0; j < RAMPPI_NU; ++j) z[j] = rng.normal();
   for (int i = 0; i < RAMPPI_NU; ++i) {
-    float e = 0.f;
-    for (int j = 0; j <= i; ++j) e += RS.chol[i * kMaxControlDim + j] * z[j];
-    eps[i] = RS.integrated ? eps[i] + e * RS.dt : e;
+    float acc = 0.f;
+    for (int j = 0; j <= i; ++j) acc += RS.chol[i * kMaxControlDim + j] * z[j];
+    e[i] = acc;
   }
+}
+
+// eps_k = e_k (white) or eps_{k-1} + e_k dt (integrated), shared by both rollout kernels.
+__device__ __forceinline__ void exploration_step(int m, int k, unsigned iteration,
+                                                 float* eps) {
+  float e[RAMPPI_NU];
+  exploration_raw(m, k, iteration, e);
+  for (int i = 0; i < RAMPPI_NU; ++i) eps[i] = RS.integrated ? eps[i] + e[i] * RS.dt : e[i];
 }
 
 __device__ __forceinline__ float control_cost(const float* v, const float* u) {
@@ -92,16 +98,7 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   float* sP = sL + N;                  // [N]
   float* red = sP + N;                 // [34] + S_m
   int* rank = reinterpret_cast<int*>(red + 36);  // [N]
-  for (int k = threadIdx.x; k < K; k += blockDim.x) {
-    RngStream rng(RS.seed, kRngExploration, iteration, m, 0, k);
-    float z[RAMPPI_NU];
-    for (int j = 0; j < RAMPPI_NU; ++j) z[j] = rng.normal();
-    for (int i = 0; i < RAMPPI_NU; ++i) {
-      float e = 0.f;
-      for (int j = 0; j <= i; ++j) e += RS.chol[i * kMaxControlDim + j] * z[j];
-      su[k * RAMPPI_NU + i] = e;
-    }
-  }
+  for (int k = threadIdx.x; k < K; k += blockDim.x) exploration_raw(m, k, iteration, su + k * RAMPPI_NU);
   __syncthreads();
   if (threadIdx.x == 0) {
     float acc[RAMPPI_NU];
