@@ -7,4 +7,4 @@ cd "$(dirname "$0")/.."
 tools/install_deps.sh
 tools/build.sh
 build/ramppi study configs/studies/quick.toml --out out/quickstart
-echo "plots and results: out/quickstart/ (results.csv, table.txt, *.png)"
+echo "plots and results: out/quickstart/ (results.csv, aggregate.csv, *.png, points/)"
