@@ -87,7 +87,7 @@ void read_controller(TableReader& r, ControllerConfig& c) {
   r.require(s.lambda > 0 && std::isfinite(s.lambda), "lambda", "must be > 0");
   s.gamma = static_cast<float>(r.float_or("gamma", s.gamma));
   r.require(s.gamma >= 0 && s.gamma <= s.lambda, "gamma",
-            fmt::format("must be in [0, lambda] = [0, {}] (the paper's (4))", s.lambda));
+            fmt::format("must be in [0, lambda] = [0, {}] (the paper's (3))", s.lambda));
   s.eta = static_cast<float>(r.float_or("eta", s.eta));
   r.require(s.eta >= 0 && s.eta < 1, "eta", "must be in [0, 1)");
   auto seed = r.int_or("seed", static_cast<long long>(s.seed));

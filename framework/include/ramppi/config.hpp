@@ -55,7 +55,7 @@ struct RiskSettings {
   bool enabled = false;       // a risk plugin is named and rollouts > 0
   float bound = 0.5f;         // C_u: the penalty applies when rho_m > C_u
   float penalty = 10.0f;      // A >= 0 (paper: 10)
-  float variance_scale = 1.f; // B >= 0: L_a = B (L - mean L) + mean L, the paper's (16)
+  float variance_scale = 1.f; // B >= 0: L_a = B (L - mean L) + mean L, the paper's (18)
 };
 
 struct CostTerm {

@@ -17,9 +17,9 @@ namespace ramppi {
 // What one iteration leaves behind, for plots, tests and debugging.
 struct Diagnostics {
   std::vector<float> mean_sequence;  // V+ before the shift, [K][nu]
-  std::vector<float> cost;           // S_m, the paper's (4)
+  std::vector<float> cost;           // S_m, the paper's (3)
   std::vector<float> risk;           // rho_m (0 when the risk stage is off)
-  std::vector<float> total_cost;     // S~_m = S_m + A rho_m [rho_m > C_u], the paper's (17)
+  std::vector<float> total_cost;     // S~_m = S_m + A rho_m [rho_m > C_u], the paper's (16)
   std::vector<float> weights;        // normalised omega~_m, sum 1
   std::vector<float> controls;       // U^m, the clamped sampled sequences, [M][K][nu]
   float min_cost = 0;                // beta~

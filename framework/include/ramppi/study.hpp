@@ -8,7 +8,9 @@
 //   seed_keys = ["plant.seed", "controller.seed"]   # the keys a seed sets (default these two)
 //   laps = 20                   # run.laps of every point (optional)
 //   workers = 0                 # points run at once (0 = hardware threads); each point's
-//                               # controller gets controller.threads = 1 unless [set] says
+//                               # controller gets max(1, hardware threads / workers) threads
+//                               # unless [set] sets controller.threads
+//   max_lap_s = 20              # time allowed per lap: sets run.duration_s (optional)
 //   baseline_total_trajectories = true   # plain-MPPI points (risk = false) get M x N samples
 //   [set]                       # overrides applied to every point: "controller.backend" = "cuda"
 //   [grid]                      # axes: dotted key = [values]; the cartesian product is run

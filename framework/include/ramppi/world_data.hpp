@@ -10,7 +10,7 @@ namespace ramppi {
 struct Track;  // track.hpp
 
 struct WorldData {
-  std::shared_ptr<const Track> track;  // null: no track (then track costs are 0)
+  std::shared_ptr<const Track> track;  // null: no track (then the track costs are 0 and progress is c4)
   std::vector<float> obstacles;        // x, y, r triples, m
 
   int n_obstacles() const { return static_cast<int>(obstacles.size() / 3); }

@@ -4,11 +4,11 @@
 
 namespace ramppi {
 
-// The paper's (16): L_a = B (L - mean) + mean (with the mean, not the paper's sum: its (17)
+// The paper's (18): L_a = B (L - mean) + mean (with the mean, not the paper's sum: its (19)
 // omits the 1/N; see docs/paper-notes.md).
 RAMPPI_HD inline float variance_scaled(float L, float mean, float B) { return B * (L - mean) + mean; }
 
-// The paper's (14)-(15), (17): S~ = S + A rho when rho > C_u, else S.
+// The paper's (14)-(16): S~ = S + A rho when rho > C_u, else S.
 // A non-finite rho (a risk plugin's NaN) makes S~ non-finite, so the sample gets no weight.
 RAMPPI_HD inline float penalised_cost(float S, float rho, float bound, float penalty) {
   if (!(rho - rho == 0.f)) return rho + S;
