@@ -45,7 +45,7 @@ int cmd_bench(const BenchOptions& o) {
              static_cast<long long>(s.samples) * std::max(1, N), ms.size(), o.warmup);
   fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
              q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
-  fmt::print("  setup (plugins loaded, backend built) {:.1f} ms\n", setup_ms);
+  fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
   if (!o.json.empty())
     std::ofstream(o.json) << fmt::format(
         "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "

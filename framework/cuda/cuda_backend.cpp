@@ -101,6 +101,7 @@ class CudaBackend final : public Backend {
     device_name_ = name;
     RAMPPI_CU(d.cuDevicePrimaryCtxRetain(&ctx_, dev_));
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
+    context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
     const int M = set_.M, N = set_.N, K = set_.K, nu = c.control_dim();
     threads_ = std::min(512, (N + 1 + 31) / 32 * 32);
@@ -118,7 +119,9 @@ class CudaBackend final : public Backend {
     JitResult jit = compile_fused(src.source, src.plugins, opt);
     jit_ms_ = jit.compile_ms;
     jit_cached_ = jit.from_cache;
+    const auto t_load = std::chrono::steady_clock::now();
     RAMPPI_CU(d.cuModuleLoadData(&module_, jit.cubin.data()));
+    load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load).count();
     RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel" : "ramppi_mppi_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
@@ -191,9 +194,10 @@ class CudaBackend final : public Backend {
 
   std::string name() const override { return "cuda"; }
   std::string info() const override {
-    return fmt::format("cuda on {}: fused kernel {} in {:.1f} ms, backend ready in {:.1f} ms",
-                       device_name_, jit_cached_ ? "loaded from the cache" : "JIT-compiled",
-                       jit_ms_, setup_ms_);
+    return fmt::format("cuda on {}: driver + context {:.1f} ms, fused kernel {} in {:.1f} ms, "
+                       "module load {:.1f} ms, backend ready in {:.1f} ms",
+                       device_name_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
+                       jit_ms_, load_ms_, setup_ms_);
   }
 
   void reset(std::span<const float> v) override {
@@ -313,7 +317,7 @@ class CudaBackend final : public Backend {
   int profiled_ = 0;
   float* h_out_ = nullptr;
   std::string device_name_;
-  double jit_ms_ = 0, setup_ms_ = 0;
+  double jit_ms_ = 0, setup_ms_ = 0, context_ms_ = 0, load_ms_ = 0;
   bool jit_cached_ = false;
 };
 
