@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ramppi/config.hpp"
+#include "disturbance_reader.hpp"
 #include "toml_reader.hpp"
 #include "world_loader.hpp"
 
@@ -216,25 +217,8 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
   else
     c.risk_costs = c.running;  // the paper: l = q
 
-  const int nx = c.state_dim();
   if (const toml::table* dt = top.get_table("disturbance")) {
-    TableReader r(*dt, source, "disturbance");
-    auto name = r.get_string("plugin");
-    if (!name) r.fail_here("[disturbance] needs plugin = \"<noise plugin name>\" (e.g. \"gaussian\")");
-    auto g = r.get_float_list("scale");
-    c.disturbance.scale.assign(nx, 1.f);
-    if (g) {
-      if (g->size() == 1) c.disturbance.scale.assign(nx, static_cast<float>((*g)[0]));
-      else if (g->size() == static_cast<size_t>(nx)) c.disturbance.scale.assign(g->begin(), g->end());
-      else r.fail("scale", fmt::format("needs 1 or {} numbers (one per state component), got {}", nx, g->size()));
-      for (float x : c.disturbance.scale) r.require(std::isfinite(x), "scale", "must be finite");
-    }
-    try {
-      c.disturbance.noise = c.host->instantiate(*name, PluginKind::Noise, *dt, {"plugin", "scale"},
-                                                source, ctx);
-    } catch (const PluginError& e) {
-      r.fail("plugin", e.what());
-    }
+    c.disturbance = detail::read_disturbance(*dt, source, "disturbance", *c.host, ctx);
   } else if (c.risk.enabled) {
     top.fail_here("a risk-aware controller ([controller.risk] with rollouts > 0) needs a "
                   "[disturbance] table naming the noise plugin of the risk rollouts");

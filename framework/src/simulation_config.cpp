@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ramppi/simulator.hpp"
+#include "disturbance_reader.hpp"
 #include "toml_reader.hpp"
 
 namespace ramppi {
@@ -53,22 +54,7 @@ SimulationConfig load_simulation_config(const std::filesystem::path& file,
     p.dynamics = cc.dynamics;
   }
   if (const toml::table* dt = pr.get_table("disturbance")) {
-    TableReader r2(*dt, source, "plant.disturbance");
-    auto name = r2.get_string("plugin");
-    if (!name) r2.fail_here("[plant.disturbance] needs plugin = \"<noise plugin name>\"");
-    p.disturbance.scale.assign(nx, 1.f);
-    if (auto g = r2.get_float_list("scale")) {
-      if (g->size() == 1) p.disturbance.scale.assign(nx, static_cast<float>((*g)[0]));
-      else if (g->size() == static_cast<size_t>(nx)) p.disturbance.scale.assign(g->begin(), g->end());
-      else r2.fail("scale", fmt::format("needs 1 or {} numbers, got {}", nx, g->size()));
-      for (float x : p.disturbance.scale) r2.require(std::isfinite(x), "scale", "must be finite");
-    }
-    try {
-      p.disturbance.noise =
-          cc.host->instantiate(*name, PluginKind::Noise, *dt, {"plugin", "scale"}, source, ctx);
-    } catch (const PluginError& e) {
-      r2.fail("plugin", e.what());
-    }
+    p.disturbance = detail::read_disturbance(*dt, source, "plant.disturbance", *cc.host, ctx);
     p.disturbed = true;
   }
   pr.finish();
