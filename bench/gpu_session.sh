@@ -42,6 +42,7 @@ $b bench examples/out_of_tree_risk/example.toml --backend cuda --iterations 100 
 echo "== per kernel (events)"
 RAMPPI_CUDA_PROFILE=1 $b bench $cfg --iterations 100 --warmup 5 2>&1 | grep -E "profile"
 RAMPPI_CUDA_PROFILE=1 $b bench $cfg --rollouts 0 --samples 307200 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+RAMPPI_CUDA_PROFILE=1 $b bench configs/bench/mppi_unicycle.toml --iterations 100 --warmup 5 2>&1 | grep -E "profile"
 echo "== JIT: cold (empty cache), then cached"
 rm -rf "$RAMPPI_CACHE_DIR"
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "setup|cuda on"
