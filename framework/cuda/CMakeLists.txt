@@ -7,7 +7,8 @@ set(dev ${CMAKE_CURRENT_SOURCE_DIR}/device)
 set(headers
   hd.hpp=${sdk}/hd.hpp philox.hpp=${sdk}/philox.hpp world.hpp=${sdk}/world.hpp
   integrators.hpp=${sdk}/integrators.hpp risk_stage.hpp=${sdk}/risk_stage.hpp
-  block_samples.cuh=${dev}/block_samples.cuh pipeline_settings.hpp=${dev}/pipeline_settings.hpp
+  block_reduce.cuh=${dev}/block_reduce.cuh block_samples.cuh=${dev}/block_samples.cuh
+  pipeline_settings.hpp=${dev}/pipeline_settings.hpp
   pipeline.cuh=${dev}/pipeline.cuh)
 set(deps)
 foreach(e ${headers})

@@ -103,6 +103,13 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
     context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
+    // The update's split: enough blocks to occupy the chip (two per SM) for small M, chunks of
+    // at most 1024 samples for large M.
+    int sms = 0;
+    RAMPPI_CU(d.cuDeviceGetAttribute(&sms, CU_DEVICE_ATTRIBUTE_MULTIPROCESSOR_COUNT, dev_));
+    set_.chunk = 128;
+    while (set_.chunk < 1024 && set_.chunk * 2 * std::max(sms, 1) < set_.M) set_.chunk *= 2;
+    set_.blocks = (set_.M + set_.chunk - 1) / set_.chunk;
     const int M = set_.M, N = set_.N, K = set_.K, nu = c.control_dim();
     threads_ = std::min(512, (N + 1 + 31) / 32 * 32);
     smem_ = static_cast<size_t>(K * nu + 3 * N + 36) * 4;

@@ -82,6 +82,8 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   std::string s;
   s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";
   s += fmt::format("#define RAMPPI_NX {}\n#define RAMPPI_NU {}\n", dyn.state_dim, dyn.control_dim);
+  // x+ = f(x, u) + g w: the nominal rollout can share the disturbed rollouts' loop (w = 0).
+  s += fmt::format("#define RAMPPI_ADDITIVE_DISTURBANCE {}\n", dyn.has_custom_disturbed_step ? 0 : 1);
   s += "#include \"hd.hpp\"\n#include \"philox.hpp\"\n#include \"world.hpp\"\n"
        "#include \"integrators.hpp\"\n#include \"risk_stage.hpp\"\n#include \"block_samples.cuh\"\n"
        "#include \"pipeline_settings.hpp\"\n";

@@ -5,6 +5,7 @@
 // #{j : L_j < L_i} + #{j < i : L_j == L_i}, a permutation of 0..N-1), computed once on the
 // first order-statistic query: no global sort.
 #pragma once
+#include "block_reduce.cuh"
 #include "hd.hpp"
 
 namespace ramppi {
@@ -19,36 +20,8 @@ struct BlockSamples {
 
   __device__ int size() const { return n; }
 
-  __device__ float block_sum(float v) const {
-    for (int o = 16; o > 0; o >>= 1) v += __shfl_down_sync(0xffffffffu, v, o);
-    const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5;
-    __syncthreads();
-    if (lane == 0) red[warp] = v;
-    __syncthreads();
-    if (warp == 0) {
-      const int nw = (blockDim.x + 31) >> 5;
-      float t = lane < nw ? red[lane] : 0.f;
-      for (int o = 16; o > 0; o >>= 1) t += __shfl_down_sync(0xffffffffu, t, o);
-      if (lane == 0) red[32] = t;
-    }
-    __syncthreads();
-    return red[32];
-  }
-  __device__ float block_max(float v) const {
-    for (int o = 16; o > 0; o >>= 1) v = fmaxf(v, __shfl_down_sync(0xffffffffu, v, o));
-    const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5;
-    __syncthreads();
-    if (lane == 0) red[warp] = v;
-    __syncthreads();
-    if (warp == 0) {
-      const int nw = (blockDim.x + 31) >> 5;
-      float t = lane < nw ? red[lane] : -__int_as_float(0x7f800000);
-      for (int o = 16; o > 0; o >>= 1) t = fmaxf(t, __shfl_down_sync(0xffffffffu, t, o));
-      if (lane == 0) red[32] = t;
-    }
-    __syncthreads();
-    return red[32];
-  }
+  __device__ float block_sum(float v) const { return block_reduce<SumOp>(v, red); }
+  __device__ float block_max(float v) const { return block_reduce<MaxOp>(v, red); }
 
   __device__ float mean() const {
     float s = 0.f;

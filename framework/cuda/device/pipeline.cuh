@@ -42,55 +42,53 @@ __device__ __forceinline__ float control_cost(const float* v, const float* u) {
   return RS.gamma * acc;
 }
 
-// Lines 10-13: S_m of the nominal rollout under the controls u[k * NU + j].
-__device__ __forceinline__ float nominal_cost(const CostContext& ctx, const float* V,
-                                              const float* u, int ustride) {
-  float x[RAMPPI_NX], xn[RAMPPI_NX];
-  for (int i = 0; i < RAMPPI_NX; ++i) x[i] = ctx.x0[i];
+}  // namespace ramppi
+
+// Plain MPPI (N = 0): one thread per sample draws its controls (lines 4-9) and rolls them
+// out (lines 10-13) in the same loop, so the rollout never reads U back from memory.
+extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    float* __restrict__ U, float* __restrict__ S, float* __restrict__ St) {
+  using namespace ramppi;
+  const unsigned iteration = in->iteration;
+  const CostContext& c = in->ctx;
+  const int m = blockIdx.x * blockDim.x + threadIdx.x;
+  if (m >= RS.M) return;
+  float eps[RAMPPI_NU], x[RAMPPI_NX], xn[RAMPPI_NX];
+  for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
+  for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
   float cost = 0.f;
   for (int k = 0; k < RS.K; ++k) {
+    exploration_step(m, k, iteration, eps);
     float uk[RAMPPI_NU];
-    for (int j = 0; j < RAMPPI_NU; ++j) uk[j] = u[(k * RAMPPI_NU + j) * ustride];
-    cost += hook_running(ctx, x, uk, k);
+    for (int j = 0; j < RAMPPI_NU; ++j) {
+      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
+      uk[j] = clampf(mean + eps[j], RS.u_min[j], RS.u_max[j]);
+      U[(k * RAMPPI_NU + j) * RS.M + m] = uk[j];
+    }
+    cost += hook_running(c, x, uk, k);
     if (RS.gamma != 0.f) cost += control_cost(V + k * RAMPPI_NU, uk);
     hook_step(x, uk, RS.dt, xn);
     for (int i = 0; i < RAMPPI_NX; ++i) x[i] = xn[i];
   }
-  return cost + hook_terminal(ctx, x, RS.K);
-}
-
-}  // namespace ramppi
-
-// Plain MPPI (N = 0): one thread per sample.
-extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
-    const ramppi::IterationInput* in, const float* V, float* U, float* S, float* St) {
-  using namespace ramppi;
-  const unsigned iteration = in->iteration;
-  const CostContext* ctx = &in->ctx;
-  const int m = blockIdx.x * blockDim.x + threadIdx.x;
-  if (m >= RS.M) return;
-  float eps[RAMPPI_NU];
-  for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
-  for (int k = 0; k < RS.K; ++k) {
-    exploration_step(m, k, iteration, eps);
-    for (int j = 0; j < RAMPPI_NU; ++j) {
-      const float mean = m < RS.with_mean ? V[k * RAMPPI_NU + j] : 0.f;
-      U[(k * RAMPPI_NU + j) * RS.M + m] = clampf(mean + eps[j], RS.u_min[j], RS.u_max[j]);
-    }
-  }
-  const float cost = nominal_cost(*ctx, V, U + m, RS.M);
+  cost += hook_terminal(c, x, RS.K);
   S[m] = cost;
   St[m] = finite_or_inf(cost);
 }
 
 // RA-MPPI (N > 0): one block per sample m. Threads draw the controls, run the N disturbed
-// rollouts (rollout index N is the nominal one), then the block evaluates the risk plugin
+// rollouts and the nominal one (rollout index N), then the block evaluates the risk plugin
 // cooperatively on the B-scaled costs in shared memory (lines 14-21).
+// The nominal rollout runs through the same loop as the disturbed ones, with w = 0 (for an
+// additive disturbance x+ = f(x, u) + g w that is f(x, u) exactly), so the warp that holds it
+// does not run the dynamics twice: only the cost plugins differ between its threads.
 extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
-    const ramppi::IterationInput* in, const float* V, float* U, float* S, float* rho, float* St) {
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    float* __restrict__ U, float* __restrict__ S, float* __restrict__ rho,
+    float* __restrict__ St) {
   using namespace ramppi;
   const unsigned iteration = in->iteration;
-  const CostContext* ctx = &in->ctx;
+  const CostContext& c = in->ctx;
   extern __shared__ float sh[];
   const int K = RS.K, N = RS.N, m = blockIdx.x;
   float* su = sh;                      // [K * NU]
@@ -100,41 +98,59 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   int* rank = reinterpret_cast<int*>(red + 36);  // [N]
   for (int k = threadIdx.x; k < K; k += blockDim.x) exploration_raw(m, k, iteration, su + k * RAMPPI_NU);
   __syncthreads();
-  if (threadIdx.x == 0) {
-    float acc[RAMPPI_NU];
-    for (int j = 0; j < RAMPPI_NU; ++j) acc[j] = 0.f;
-    for (int k = 0; k < K; ++k)
-      for (int j = 0; j < RAMPPI_NU; ++j) {
-        float e = su[k * RAMPPI_NU + j];
-        if (RS.integrated) e = acc[j] = acc[j] + e * RS.dt;
-        const float mean = m < RS.with_mean ? V[k * RAMPPI_NU + j] : 0.f;
-        su[k * RAMPPI_NU + j] = clampf(mean + e, RS.u_min[j], RS.u_max[j]);
-      }
+  if (threadIdx.x < RAMPPI_NU) {  // one thread per control component, the sums of exploration_step
+    const int j = threadIdx.x;
+    float acc = 0.f;
+    for (int k = 0; k < K; ++k) {
+      float e = su[k * RAMPPI_NU + j];
+      if (RS.integrated) e = acc = acc + e * RS.dt;
+      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
+      su[k * RAMPPI_NU + j] = clampf(mean + e, RS.u_min[j], RS.u_max[j]);
+    }
   }
   __syncthreads();
   for (int i = threadIdx.x; i < K * RAMPPI_NU; i += blockDim.x) U[i * RS.M + m] = su[i];
 
-  const CostContext& c = *ctx;
   for (int n = threadIdx.x; n <= N; n += blockDim.x) {
-    if (n == N) {
-      red[35] = nominal_cost(c, V, su, 1);
-      continue;
-    }
+    const bool nominal = n == N;
     float x[RAMPPI_NX], xn[RAMPPI_NX], w[RAMPPI_NX];
     for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
     float L = 0.f, peak = -__int_as_float(0x7f800000);
     for (int k = 0; k < K; ++k) {
       const float* uk = su + k * RAMPPI_NU;
-      const float l = hook_risk_cost(c, x, uk, k);
-      L += l;
-      peak = fmaxf(peak, l);
-      RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
-      hook_noise(rng, w);
+      if (nominal) {
+        L += hook_running(c, x, uk, k);
+        if (RS.gamma != 0.f) L += control_cost(V + k * RAMPPI_NU, uk);
+      } else {
+        const float l = hook_risk_cost(c, x, uk, k);
+        L += l;
+        peak = fmaxf(peak, l);
+      }
+#if RAMPPI_ADDITIVE_DISTURBANCE
+      if (nominal) {
+        for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;
+      } else {
+        RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
+        hook_noise(rng, w);
+      }
       hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
+#else
+      if (nominal) {
+        hook_step(x, uk, RS.dt, xn);
+      } else {
+        RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
+        hook_noise(rng, w);
+        hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
+      }
+#endif
       for (int i = 0; i < RAMPPI_NX; ++i) x[i] = xn[i];
     }
-    sL[n] = L;
-    sP[n] = peak;
+    if (nominal) {
+      red[35] = L + hook_terminal(c, x, K);
+    } else {
+      sL[n] = L;
+      sP[n] = peak;
+    }
   }
   __syncthreads();
   BlockSamples s{sL, sP, rank, red, N, false};
@@ -151,44 +167,38 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
 }
 
 // Lines 22-23, pass 1: per-block minimum of S~.
-extern "C" __global__ void ramppi_min_kernel(const float* St, float* partial_min) {
-  __shared__ float red[32];
+extern "C" __global__ void ramppi_min_kernel(const float* __restrict__ St,
+                                             float* __restrict__ partial_min) {
+  using namespace ramppi;
+  __shared__ float red[33];
   const int m0 = blockIdx.x * RS.chunk, m1 = min(RS.M, m0 + RS.chunk);
-  float v = __int_as_float(0x7f800000);
+  float v = MinOp::identity();
   for (int m = m0 + threadIdx.x; m < m1; m += blockDim.x) v = fminf(v, St[m]);
-  for (int o = 16; o > 0; o >>= 1) v = fminf(v, __shfl_down_sync(0xffffffffu, v, o));
-  if ((threadIdx.x & 31) == 0) red[threadIdx.x >> 5] = v;
-  __syncthreads();
-  if (threadIdx.x < 32) {
-    v = threadIdx.x < (blockDim.x >> 5) ? red[threadIdx.x] : __int_as_float(0x7f800000);
-    for (int o = 16; o > 0; o >>= 1) v = fminf(v, __shfl_down_sync(0xffffffffu, v, o));
-    if (threadIdx.x == 0) partial_min[blockIdx.x] = v;
-  }
+  v = block_reduce<MinOp>(v, red);
+  if (threadIdx.x == 0) partial_min[blockIdx.x] = v;
 }
 
-__device__ __forceinline__ float ramppi_global_min(const float* partial_min, float* red) {
-  float v = __int_as_float(0x7f800000);
+namespace ramppi {
+// beta = min over all samples of S~, from the per-block minima; every thread gets it.
+__device__ __forceinline__ float global_min(const float* __restrict__ partial_min, float* red) {
+  float v = MinOp::identity();
   for (int g = threadIdx.x; g < RS.blocks; g += blockDim.x) v = fminf(v, partial_min[g]);
-  for (int o = 16; o > 0; o >>= 1) v = fminf(v, __shfl_down_sync(0xffffffffu, v, o));
-  if ((threadIdx.x & 31) == 0) red[threadIdx.x >> 5] = v;
-  __syncthreads();
-  if (threadIdx.x < 32) {
-    v = threadIdx.x < (blockDim.x >> 5) ? red[threadIdx.x] : __int_as_float(0x7f800000);
-    for (int o = 16; o > 0; o >>= 1) v = fminf(v, __shfl_down_sync(0xffffffffu, v, o));
-    if (threadIdx.x == 0) red[32] = v;
-  }
-  __syncthreads();
-  return red[32];
+  return block_reduce<MinOp>(v, red);
 }
+}  // namespace ramppi
 
 // Pass 2: weights w_m = exp(-(S~_m - beta) / lambda) and per-block partial sums of w and
 // w U (one warp per output component, lanes over samples: coalesced, no atomics).
-extern "C" __global__ void ramppi_weights_kernel(const float* St, const float* U,
-                                                 const float* partial_min, float* w,
-                                                 float* partial_w, float* partial_wu) {
+extern "C" __global__ void ramppi_weights_kernel(const float* __restrict__ St,
+                                                 const float* __restrict__ U,
+                                                 const float* __restrict__ partial_min,
+                                                 float* __restrict__ w,
+                                                 float* __restrict__ partial_w,
+                                                 float* __restrict__ partial_wu) {
+  using namespace ramppi;
   extern __shared__ float sw[];  // [chunk]
   __shared__ float red[33];
-  const float beta = ramppi_global_min(partial_min, red);
+  const float beta = global_min(partial_min, red);
   const int m0 = blockIdx.x * RS.chunk, m1 = min(RS.M, m0 + RS.chunk), n = m1 - m0;
   const bool finite_beta = beta - beta == 0.f;
   const float inv_lambda = 1.f / RS.lambda;
@@ -200,43 +210,41 @@ extern "C" __global__ void ramppi_weights_kernel(const float* St, const float* U
     w[m0 + i] = wi;
     local += wi;
   }
-  __syncthreads();
-  for (int o = 16; o > 0; o >>= 1) local += __shfl_down_sync(0xffffffffu, local, o);
-  if ((threadIdx.x & 31) == 0) red[threadIdx.x >> 5] = local;
-  __syncthreads();
-  if (threadIdx.x == 0) {
-    float t = 0.f;
-    for (int i = 0; i < (blockDim.x >> 5); ++i) t += red[i];
-    partial_w[blockIdx.x] = t;
-  }
+  local = block_reduce<SumOp>(local, red);  // its barriers also publish sw
+  if (threadIdx.x == 0) partial_w[blockIdx.x] = local;
   const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5, warps = blockDim.x >> 5;
   const int outputs = RS.K * RAMPPI_NU;
   for (int o = warp; o < outputs; o += warps) {
     const float* u = U + static_cast<size_t>(o) * RS.M + m0;
     float acc = 0.f;
     for (int i = lane; i < n; i += 32) acc += sw[i] * u[i];
-    for (int d = 16; d > 0; d >>= 1) acc += __shfl_down_sync(0xffffffffu, acc, d);
+    acc = warp_reduce<SumOp>(acc);
     if (lane == 0) partial_wu[blockIdx.x * outputs + o] = acc;
   }
 }
 
 // Pass 3 (one block): V+ = sum w U / sum w, the control v0+, the warm-start shift of V.
+// One warp per output sums the per-block partials (a fixed order: deterministic).
 // out[0] = beta, out[1] = sum w, out[2..2+NU) = u0.
-extern "C" __global__ void ramppi_finalize_kernel(const float* partial_min,
-                                                  const float* partial_w,
-                                                  const float* partial_wu, float* V,
-                                                  float* Vplus, float* out) {
+extern "C" __global__ void ramppi_finalize_kernel(const float* __restrict__ partial_min,
+                                                  const float* __restrict__ partial_w,
+                                                  const float* __restrict__ partial_wu,
+                                                  float* __restrict__ V, float* __restrict__ Vplus,
+                                                  float* __restrict__ out) {
   using namespace ramppi;
   __shared__ float red[33];
-  const float beta = ramppi_global_min(partial_min, red);
-  float total = 0.f;
-  for (int g = 0; g < RS.blocks; ++g) total += partial_w[g];  // same order on every thread
+  const float beta = global_min(partial_min, red);
+  float t = 0.f;
+  for (int g = threadIdx.x; g < RS.blocks; g += blockDim.x) t += partial_w[g];
+  const float total = block_reduce<SumOp>(t, red);
   const int outputs = RS.K * RAMPPI_NU;
   const bool degenerate = !(beta - beta == 0.f) || !(total > 0.f);
-  for (int o = threadIdx.x; o < outputs; o += blockDim.x) {
+  const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5, warps = blockDim.x >> 5;
+  for (int o = warp; o < outputs; o += warps) {
     float acc = 0.f;
-    for (int g = 0; g < RS.blocks; ++g) acc += partial_wu[g * outputs + o];
-    Vplus[o] = degenerate ? V[o] : acc / total;
+    for (int g = lane; g < RS.blocks; g += 32) acc += partial_wu[g * outputs + o];
+    acc = warp_reduce<SumOp>(acc);
+    if (lane == 0) Vplus[o] = degenerate ? V[o] : acc / total;
   }
   __syncthreads();
   if (threadIdx.x < RAMPPI_NU) out[2 + threadIdx.x] = clampf(Vplus[threadIdx.x], RS.u_min[threadIdx.x], RS.u_max[threadIdx.x]);
