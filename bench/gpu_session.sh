@@ -15,6 +15,7 @@ b=./build/ramppi
 cfg=configs/bench/ra_mppi_bicycle.toml
 sed -e 's/^exploration = "integrated"/exploration = "integrated"\ncuda_fast_math = true/' \
     -e 's|"../tracks/paper.toml"|"/work/main/configs/tracks/paper.toml"|' $cfg > /tmp/fast.toml
+sed -e 's/^\[controller\]/[controller]\ncuda_fast_math = true/' configs/bench/mppi_unicycle.toml > /tmp/uni_fast.toml
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm,clocks.mem --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
 ./build/tests/test_cuda > "$OUTDIR/test_cuda.txt" 2>&1; echo "test_cuda rc=$?"
@@ -36,7 +37,19 @@ bench "RA 1024x300 fast math" /tmp/fast.toml
 bench "RA 1024x100 fast math" /tmp/fast.toml --rollouts 100
 bench "RA 1024x500 fast math" /tmp/fast.toml --rollouts 500
 bench "MPPI 307200 fast math" /tmp/fast.toml --rollouts 0 --samples 307200
-RAMPPI_CUDA_PARAMS=constant bench "RA 1024x300 params in constant" $cfg
+RAMPPI_CUDA_JIT_FLAGS="--ftz=true" bench "RA 1024x300 precise + ftz" $cfg
+RAMPPI_CUDA_JIT_FLAGS="--prec-div=false --prec-sqrt=false" bench "RA 1024x300 precise + approx div/sqrt" $cfg
+RAMPPI_CUDA_JIT_FLAGS="--ftz=true --prec-div=false --prec-sqrt=false" bench "RA 1024x300 all but fast sin/cos/log" $cfg
+bench "MPPI unicycle 2048 K100 fast math" /tmp/uni_fast.toml
+if [ -x ./build-v2/ramppi ]; then
+  echo "== the previous version (build-v2), same machine"
+  b=./build-v2/ramppi
+  bench "v2 RA 1024x300" $cfg
+  bench "v2 RA 1024x300 fast math" /tmp/fast.toml
+  bench "v2 MPPI unicycle 2048 K100" configs/bench/mppi_unicycle.toml
+  bench "v2 MPPI 307200 fast math" /tmp/fast.toml --rollouts 0 --samples 307200
+  b=./build/ramppi
+fi
 echo "== the out-of-tree plugin (examples/out_of_tree_risk, built against the build tree) on the GPU"
 $b bench examples/out_of_tree_risk/example.toml --backend cuda --iterations 100 --warmup 5 | grep -E "iteration ms|backend"
 echo "== per kernel (events)"

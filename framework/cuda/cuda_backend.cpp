@@ -129,7 +129,15 @@ class CudaBackend final : public Backend {
     const auto t_load = std::chrono::steady_clock::now();
     RAMPPI_CU(d.cuModuleLoadData(&module_, jit.cubin.data()));
     load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load).count();
-    RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel" : "ramppi_mppi_kernel"));
+    // Plain MPPI with too few samples to fill the chip is latency-bound along each sample's
+    // serial chain: the noise is then drawn by a separate kernel over all (m, k) first.
+    // RAMPPI_CUDA_PRESAMPLE=0/1 forces the choice.
+    presample_ = N == 0 && M <= 16384;
+    if (const char* e = std::getenv("RAMPPI_CUDA_PRESAMPLE")) presample_ = N == 0 && std::string(e) != "0";
+    RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel"
+                                                     : presample_ ? "ramppi_mppi_presampled_kernel"
+                                                                  : "ramppi_mppi_kernel"));
+    RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_final_, module_, "ramppi_finalize_kernel"));
@@ -165,6 +173,7 @@ class CudaBackend final : public Backend {
     d_V_ = DeviceBuffer(knu * 4);
     d_Vplus_ = DeviceBuffer(knu * 4);
     d_U_ = DeviceBuffer(knu * M * 4);
+    if (presample_) d_E_ = DeviceBuffer(knu * M * 4);
     d_S_ = DeviceBuffer(M * 4ull);
     d_rho_ = DeviceBuffer(M * 4ull);
     d_St_ = DeviceBuffer(M * 4ull);
@@ -201,10 +210,16 @@ class CudaBackend final : public Backend {
 
   std::string name() const override { return "cuda"; }
   std::string info() const override {
+    const std::string shape =
+        set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
+                   : fmt::format("{} kernel {} blocks x 128 threads",
+                                 presample_ ? "noise kernel + presampled rollout" : "rollout",
+                                 (set_.M + 127) / 128);
     return fmt::format("cuda on {}: driver + context {:.1f} ms, fused kernel {} in {:.1f} ms, "
-                       "module load {:.1f} ms, backend ready in {:.1f} ms",
+                       "module load {:.1f} ms, backend ready in {:.1f} ms; {}, update {} blocks "
+                       "of {} samples",
                        device_name_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
-                       jit_ms_, load_ms_, setup_ms_);
+                       jit_ms_, load_ms_, setup_ms_, shape, set_.blocks, set_.chunk);
   }
 
   void reset(std::span<const float> v) override {
@@ -278,6 +293,13 @@ class CudaBackend final : public Backend {
       void* args[] = {&in, &V, &U, &S, &rho, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
                                  stream_, args, nullptr));
+    } else if (presample_) {
+      CUdeviceptr E = d_E_.get();
+      void* noise_args[] = {&in, &E};
+      const unsigned n = static_cast<unsigned>(set_.M) * static_cast<unsigned>(set_.K);
+      RAMPPI_CU(d.cuLaunchKernel(k_noise_, (n + 255) / 256, 1, 1, 256, 1, 1, 0, stream_, noise_args, nullptr));
+      void* args[] = {&in, &V, &E, &U, &S, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
     } else {
       void* args[] = {&in, &V, &U, &S, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
@@ -310,11 +332,13 @@ class CudaBackend final : public Backend {
   CUdevice dev_ = 0;
   CUcontext ctx_ = nullptr;
   CUmodule module_ = nullptr;
-  CUfunction k_main_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr, k_final_ = nullptr;
+  CUfunction k_main_ = nullptr, k_noise_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr,
+             k_final_ = nullptr;
+  bool presample_ = false;
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
-  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
+  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
       d_pw_, d_pwu_, d_out_;
   IterationInput* h_in_ = nullptr;
   CUgraphExec graph_exec_ = nullptr;

@@ -48,6 +48,16 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   int maxreg = o.max_registers;
   if (const char* e = std::getenv("RAMPPI_CUDA_MAXRREG")) maxreg = std::atoi(e);
   if (maxreg > 0) opts.push_back(fmt::format("--maxrregcount={}", maxreg));
+  // RAMPPI_CUDA_JIT_FLAGS="--ftz=true --prec-div=false": extra NVRTC options, for measuring
+  // the pieces of fast math one at a time (docs/benchmarks.md). Part of the cache key.
+  if (const char* e = std::getenv("RAMPPI_CUDA_JIT_FLAGS")) {
+    std::string flags = e;
+    for (size_t a = 0; (a = flags.find_first_not_of(' ', a)) != std::string::npos;) {
+      const size_t b = std::min(flags.find(' ', a), flags.size());
+      opts.push_back(flags.substr(a, b - a));
+      a = b;
+    }
+  }
   // The key covers everything that changes the cubin: source, headers, options, compiler, arch.
   std::string key_text = source;
   for (const auto& [name, text] : embedded_headers()) key_text += name + text;

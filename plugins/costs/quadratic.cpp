@@ -16,13 +16,19 @@ struct QuadraticCost {
   };
   RAMPPI_HD static float cost(const Params& p, const ramppi::CostContext&, const float* x,
                               const float* u, int) {
+    // Loops over the fixed maximum with a guard: a constant trip count unrolls on the GPU, so
+    // the parameter arrays stay in registers instead of local memory.
     float c = 0.f;
-    for (int i = 0; i < p.n_q; ++i) {
+    for (int i = 0; i < ramppi::kMaxStateDim; ++i) {
+      if (i >= p.n_q) break;
       const float e = x[i] - (i < p.n_target ? p.target[i] : 0.f);
       c += p.q[i] * e * e;
     }
     if (u != nullptr)
-      for (int j = 0; j < p.n_r; ++j) c += p.r[j] * u[j] * u[j];
+      for (int j = 0; j < ramppi::kMaxControlDim; ++j) {
+        if (j >= p.n_r) break;
+        c += p.r[j] * u[j] * u[j];
+      }
     return c;
   }
 };

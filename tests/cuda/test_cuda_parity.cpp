@@ -106,3 +106,56 @@ TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
   for (float w : dg.weights) sw += w;
   CHECK(sw == doctest::Approx(1.0).epsilon(1e-4));
 }
+
+// The benchmark configuration (configs/bench/ra_mppi_bicycle.toml: the bicycle on the paper's
+// track with 10 obstacles, Gaussian disturbance, CVaR) at a smaller size, precise and with
+// fast math. The obstacle cost is an indicator, so a last-bit difference in a position can
+// flip one step's cost of one rollout: the check is on the distribution (means, the share of
+// samples that differ) and the control, not the worst sample.
+TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and fast math") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  std::string text = ramppi::test::read_text(RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml");
+  text.replace(text.find("samples = 1024"), 14, "samples = 256");
+  text.replace(text.find("rollouts = 300"), 14, "rollouts = 64");
+  for (const bool fast : {false, true}) {
+    CAPTURE(fast);
+    auto a = ramppi::parse_controller_config(text, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
+    auto b = ramppi::parse_controller_config(text, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
+    a.settings.backend = "cpu";
+    b.settings.backend = "cuda";
+    b.settings.cuda_fast_math = fast;
+    ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
+    const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+    const auto uc = cpu.compute(x), ug = gpu.compute(x);
+    const auto& dc = cpu.diagnostics();
+    const auto& dg = gpu.diagnostics();
+    double sc = 0, sg = 0, rc = 0, rg = 0;
+    int differ = 0;
+    float worst = 0;
+    const int M = static_cast<int>(dc.cost.size());
+    for (int m = 0; m < M; ++m) {
+      sc += dc.cost[m];
+      sg += dg.cost[m];
+      rc += dc.risk[m];
+      rg += dg.risk[m];
+      const float d = std::max(rel(dc.cost[m], dg.cost[m]), rel(dc.risk[m], dg.risk[m]));
+      differ += d > 1e-3f;
+      worst = std::max(worst, d);
+    }
+    const double dS = std::abs(sc - sg) / std::max(1.0, std::abs(sc));
+    const double drho = std::abs(rc - rg) / std::max(1.0, std::abs(rc));
+    float dctl = 0;
+    for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
+    MESSAGE((fast ? "fast math" : "precise") << ": mean S rel " << dS << ", mean rho rel " << drho
+            << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
+            << "), |du0| " << dctl);
+    CHECK(dS <= 1e-2);
+    CHECK(drho <= 2e-2);
+    CHECK(differ <= M / 10);
+    CHECK(dctl <= 5e-2f);
+  }
+}

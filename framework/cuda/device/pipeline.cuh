@@ -44,22 +44,49 @@ __device__ __forceinline__ float control_cost(const float* v, const float* u) {
 
 }  // namespace ramppi
 
-// Plain MPPI (N = 0): one thread per sample draws its controls (lines 4-9) and rolls them
-// out (lines 10-13) in the same loop, so the rollout never reads U back from memory.
-extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
-    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
-    float* __restrict__ U, float* __restrict__ S, float* __restrict__ St) {
+// Lines 4-9 for all samples and steps at once, one thread per (m, k): the raw exploration
+// noise e = chol(Sigma) z into E ([K * NU][M]). Used when M is too small to fill the chip:
+// the rollouts then read their noise instead of drawing it inside their serial chain.
+extern "C" __global__ void ramppi_noise_kernel(const ramppi::IterationInput* __restrict__ in,
+                                               float* __restrict__ E) {
   using namespace ramppi;
+  const int t = blockIdx.x * blockDim.x + threadIdx.x;
+  if (t >= RS.M * RS.K) return;
+  const int m = t % RS.M, k = t / RS.M;
+  float e[RAMPPI_NU];
+  exploration_raw(m, k, in->iteration, e);
+  for (int j = 0; j < RAMPPI_NU; ++j) E[(k * RAMPPI_NU + j) * RS.M + m] = e[j];
+}
+
+namespace ramppi {
+// Plain MPPI (N = 0): one thread per sample draws its controls (lines 4-9; or reads the raw
+// noise of ramppi_noise_kernel from E) and rolls them out (lines 10-13) in the same loop, so
+// the rollout never reads U back from memory.
+template <bool kPresampled>
+__device__ __forceinline__ void mppi_rollout(const IterationInput* __restrict__ in,
+                                             const float* __restrict__ V,
+                                             const float* __restrict__ E, float* __restrict__ U,
+                                             float* __restrict__ S, float* __restrict__ St) {
   const unsigned iteration = in->iteration;
   const CostContext& c = in->ctx;
   const int m = blockIdx.x * blockDim.x + threadIdx.x;
   if (m >= RS.M) return;
-  float eps[RAMPPI_NU], x[RAMPPI_NX], xn[RAMPPI_NX];
+  float eps[RAMPPI_NU], x[RAMPPI_NX], xn[RAMPPI_NX], e_next[RAMPPI_NU];
   for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
   for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
+  if (kPresampled)
+    for (int j = 0; j < RAMPPI_NU; ++j) e_next[j] = E[j * RS.M + m];
   float cost = 0.f;
   for (int k = 0; k < RS.K; ++k) {
-    exploration_step(m, k, iteration, eps);
+    if (kPresampled) {  // the same sums as exploration_step; the next step's noise is loaded ahead
+      float e[RAMPPI_NU];
+      for (int j = 0; j < RAMPPI_NU; ++j) e[j] = e_next[j];
+      if (k + 1 < RS.K)
+        for (int j = 0; j < RAMPPI_NU; ++j) e_next[j] = E[((k + 1) * RAMPPI_NU + j) * RS.M + m];
+      for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = RS.integrated ? eps[j] + e[j] * RS.dt : e[j];
+    } else {
+      exploration_step(m, k, iteration, eps);
+    }
     float uk[RAMPPI_NU];
     for (int j = 0; j < RAMPPI_NU; ++j) {
       const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
@@ -74,6 +101,20 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
   cost += hook_terminal(c, x, RS.K);
   S[m] = cost;
   St[m] = finite_or_inf(cost);
+}
+}  // namespace ramppi
+
+extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    float* __restrict__ U, float* __restrict__ S, float* __restrict__ St) {
+  ramppi::mppi_rollout<false>(in, V, nullptr, U, S, St);
+}
+
+extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_presampled_kernel(
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    const float* __restrict__ E, float* __restrict__ U, float* __restrict__ S,
+    float* __restrict__ St) {
+  ramppi::mppi_rollout<true>(in, V, E, U, S, St);
 }
 
 // RA-MPPI (N > 0): one block per sample m. Threads draw the controls, run the N disturbed
