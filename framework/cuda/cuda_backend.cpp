@@ -138,6 +138,18 @@ class CudaBackend final : public Backend {
                                                      : presample_ ? "ramppi_mppi_presampled_kernel"
                                                                   : "ramppi_mppi_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
+    // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
+    // grid of rollouts, then a block per sample for the risk stage). RAMPPI_CUDA_RISK_LAYOUT.
+    if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
+    if (split_) {
+      RAMPPI_CU(d.cuModuleGetFunction(&k_sample_, module_, "ramppi_sample_kernel"));
+      RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
+      RAMPPI_CU(d.cuModuleGetFunction(&k_rank_, module_, "ramppi_rank_kernel"));
+      rank_threads_ = std::min(512, (N + 31) / 32 * 32);
+      rank_smem_ = static_cast<size_t>(3 * N + 36) * 4;
+      if (rank_smem_ > 48 * 1024)
+        RAMPPI_CU(d.cuFuncSetAttribute(k_rank_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(rank_smem_)));
+    }
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_final_, module_, "ramppi_finalize_kernel"));
@@ -174,6 +186,10 @@ class CudaBackend final : public Backend {
     d_Vplus_ = DeviceBuffer(knu * 4);
     d_U_ = DeviceBuffer(knu * M * 4);
     if (presample_) d_E_ = DeviceBuffer(knu * M * 4);
+    if (split_) {
+      d_L_ = DeviceBuffer(static_cast<size_t>(M) * N * 4);
+      d_P_ = DeviceBuffer(static_cast<size_t>(M) * N * 4);
+    }
     d_S_ = DeviceBuffer(M * 4ull);
     d_rho_ = DeviceBuffer(M * 4ull);
     d_St_ = DeviceBuffer(M * 4ull);
@@ -211,7 +227,9 @@ class CudaBackend final : public Backend {
   std::string name() const override { return "cuda"; }
   std::string info() const override {
     const std::string shape =
-        set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
+        split_ ? fmt::format("split layout: rollouts {} blocks x 128 threads, risk stage {} blocks x {} threads",
+                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M, rank_threads_)
+        : set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
                    : fmt::format("{} kernel {} blocks x 128 threads",
                                  presample_ ? "noise kernel + presampled rollout" : "rollout",
                                  (set_.M + 127) / 128);
@@ -289,7 +307,18 @@ class CudaBackend final : public Backend {
                 pw = d_pw_.get(), pwu = d_pwu_.get(), Vp = d_Vplus_.get(), out = d_out_.get();
     RAMPPI_CU(d.cuMemcpyHtoDAsync(in, h_in_, sizeof(IterationInput), stream_));
     if (events) RAMPPI_CU(d.cuEventRecord(events_[0], stream_));
-    if (set_.N > 0) {
+    if (split_) {
+      CUdeviceptr Lb = d_L_.get(), Pb = d_P_.get();
+      void* sample_args[] = {&in, &V, &U};
+      RAMPPI_CU(d.cuLaunchKernel(k_sample_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, sample_args, nullptr));
+      void* roll_args[] = {&in, &V, &U, &S, &Lb, &Pb};
+      const long long threads = static_cast<long long>(set_.M) * (set_.N + 1);
+      RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1, 0,
+                                 stream_, roll_args, nullptr));
+      void* rank_args[] = {&Lb, &Pb, &S, &rho, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_rank_, set_.M, 1, 1, rank_threads_, 1, 1, static_cast<unsigned>(rank_smem_),
+                                 stream_, rank_args, nullptr));
+    } else if (set_.N > 0) {
       void* args[] = {&in, &V, &U, &S, &rho, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
                                  stream_, args, nullptr));
@@ -334,11 +363,14 @@ class CudaBackend final : public Backend {
   CUmodule module_ = nullptr;
   CUfunction k_main_ = nullptr, k_noise_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr,
              k_final_ = nullptr;
-  bool presample_ = false;
+  bool presample_ = false, split_ = false;
+  CUfunction k_sample_ = nullptr, k_rollouts_ = nullptr, k_rank_ = nullptr;
+  int rank_threads_ = 32;
+  size_t rank_smem_ = 0;
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
-  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
+  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_L_, d_P_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
       d_pw_, d_pwu_, d_out_;
   IterationInput* h_in_ = nullptr;
   CUgraphExec graph_exec_ = nullptr;

@@ -46,7 +46,9 @@ struct DynamicBicycle {
   RAMPPI_HD static void deriv(const Params& p, float tau, const float* s, const float* u,
                               float* d) {
     const float psi = s[2], vx = s[3], vy = s[4], om = s[5], delta = u[1];
-    const float cp = cosf(psi), sp = sinf(psi), cd = cosf(delta), sd = sinf(delta);
+    float cp, sp, cd, sd;
+    sincosf(psi, &sp, &cp);  // one range reduction for both
+    sincosf(delta, &sd, &cd);
     const float len = p.lf + p.lr;
     d[0] = vx * cp - vy * sp;
     d[1] = vx * sp + vy * cp;

@@ -117,12 +117,86 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_presampled_kernel(
   ramppi::mppi_rollout<true>(in, V, E, U, S, St);
 }
 
-// RA-MPPI (N > 0): one block per sample m. Threads draw the controls, run the N disturbed
-// rollouts and the nominal one (rollout index N), then the block evaluates the risk plugin
-// cooperatively on the B-scaled costs in shared memory (lines 14-21).
-// The nominal rollout runs through the same loop as the disturbed ones, with w = 0 (for an
-// additive disturbance x+ = f(x, u) + g w that is f(x, u) exactly), so the warp that holds it
-// does not run the dynamics twice: only the cost plugins differ between its threads.
+namespace ramppi {
+// The controls of sample m at step k, component j: from shared memory (block layout) or from
+// U in global memory (split layout).
+struct SharedControls {
+  const float* s;
+  __device__ float operator()(int k, int j) const { return s[k * RAMPPI_NU + j]; }
+};
+struct GlobalControls {
+  const float* __restrict__ U;
+  int m;
+  __device__ float operator()(int k, int j) const { return U[(k * RAMPPI_NU + j) * RS.M + m]; }
+};
+
+// One rollout of sample m (lines 10-13 and 14-18): the nominal one (cost q + control cost +
+// terminal) or the disturbed rollout n (risk cost l summed into L, its per-step peak). The
+// nominal rollout runs through the same loop with w = 0 (for an additive disturbance
+// x+ = f(x, u) + g w that is f(x, u) exactly), so a warp that holds it does not run the
+// dynamics twice: only the cost plugins differ between its threads.
+template <class Controls>
+__device__ __forceinline__ void rollout(const CostContext& c, const float* __restrict__ V,
+                                        const Controls& u, int m, int n, bool nominal,
+                                        unsigned iteration, float& L, float& peak) {
+  float x[RAMPPI_NX], xn[RAMPPI_NX], w[RAMPPI_NX];
+  for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
+  L = 0.f;
+  peak = -__int_as_float(0x7f800000);
+  for (int k = 0; k < RS.K; ++k) {
+    float uk[RAMPPI_NU];
+    for (int j = 0; j < RAMPPI_NU; ++j) uk[j] = u(k, j);
+    if (nominal) {
+      L += hook_running(c, x, uk, k);
+      if (RS.gamma != 0.f) L += control_cost(V + k * RAMPPI_NU, uk);
+    } else {
+      const float l = hook_risk_cost(c, x, uk, k);
+      L += l;
+      peak = fmaxf(peak, l);
+    }
+#if RAMPPI_ADDITIVE_DISTURBANCE
+    if (nominal) {
+      for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;
+    } else {
+      RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
+      hook_noise(rng, w);
+    }
+    hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
+#else
+    if (nominal) {
+      hook_step(x, uk, RS.dt, xn);
+    } else {
+      RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
+      hook_noise(rng, w);
+      hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
+    }
+#endif
+    for (int i = 0; i < RAMPPI_NX; ++i) x[i] = xn[i];
+  }
+  if (nominal) L += hook_terminal(c, x, RS.K);
+}
+
+// Lines 19-21 for sample m, by the whole block: the risk plugin on the B-scaled costs sL (and
+// peaks sP) in shared memory, then rho_m and S~_m. `red` holds 36 floats, `rank` N ints.
+__device__ __forceinline__ void risk_stage(int m, float Sm, float* sL, const float* sP, int* rank,
+                                           float* red, float* __restrict__ S,
+                                           float* __restrict__ rho, float* __restrict__ St) {
+  BlockSamples s{sL, sP, rank, red, RS.N, false};
+  const float mean = s.mean();
+  for (int i = threadIdx.x; i < RS.N; i += blockDim.x) sL[i] = variance_scaled(sL[i], mean, RS.variance_scale);
+  __syncthreads();
+  const float r = hook_risk(s);
+  if (threadIdx.x == 0) {
+    S[m] = Sm;
+    rho[m] = r;
+    St[m] = finite_or_inf(penalised_cost(Sm, r, RS.bound, RS.penalty));
+  }
+}
+}  // namespace ramppi
+
+// RA-MPPI (N > 0), block layout (the default): one block per sample m. Threads draw the
+// controls, run the N disturbed rollouts and the nominal one (rollout index N), then the block
+// evaluates the risk plugin cooperatively in shared memory.
 extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
     const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
     float* __restrict__ U, float* __restrict__ S, float* __restrict__ rho,
@@ -151,60 +225,78 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   }
   __syncthreads();
   for (int i = threadIdx.x; i < K * RAMPPI_NU; i += blockDim.x) U[i * RS.M + m] = su[i];
-
+  const SharedControls u{su};
   for (int n = threadIdx.x; n <= N; n += blockDim.x) {
-    const bool nominal = n == N;
-    float x[RAMPPI_NX], xn[RAMPPI_NX], w[RAMPPI_NX];
-    for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
-    float L = 0.f, peak = -__int_as_float(0x7f800000);
-    for (int k = 0; k < K; ++k) {
-      const float* uk = su + k * RAMPPI_NU;
-      if (nominal) {
-        L += hook_running(c, x, uk, k);
-        if (RS.gamma != 0.f) L += control_cost(V + k * RAMPPI_NU, uk);
-      } else {
-        const float l = hook_risk_cost(c, x, uk, k);
-        L += l;
-        peak = fmaxf(peak, l);
-      }
-#if RAMPPI_ADDITIVE_DISTURBANCE
-      if (nominal) {
-        for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;
-      } else {
-        RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
-        hook_noise(rng, w);
-      }
-      hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
-#else
-      if (nominal) {
-        hook_step(x, uk, RS.dt, xn);
-      } else {
-        RngStream rng(RS.seed, kRngDisturbance, iteration, m, n, k);
-        hook_noise(rng, w);
-        hook_disturbed_step(x, uk, w, RS.g, RS.dt, xn);
-      }
-#endif
-      for (int i = 0; i < RAMPPI_NX; ++i) x[i] = xn[i];
-    }
-    if (nominal) {
-      red[35] = L + hook_terminal(c, x, K);
+    float L, peak;
+    rollout(c, V, u, m, n, n == N, iteration, L, peak);
+    if (n == N) {
+      red[35] = L;
     } else {
       sL[n] = L;
       sP[n] = peak;
     }
   }
   __syncthreads();
-  BlockSamples s{sL, sP, rank, red, N, false};
-  const float mean = s.mean();
-  for (int i = threadIdx.x; i < N; i += blockDim.x) sL[i] = variance_scaled(sL[i], mean, RS.variance_scale);
-  __syncthreads();
-  const float r = hook_risk(s);
-  if (threadIdx.x == 0) {
-    const float Sm = red[35];
-    S[m] = Sm;
-    rho[m] = r;
-    St[m] = finite_or_inf(penalised_cost(Sm, r, RS.bound, RS.penalty));
+  risk_stage(m, red[35], sL, sP, rank, red, S, rho, St);
+}
+
+// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): three kernels instead of one, so the
+// rollouts are a flat grid of M (N + 1) threads with no block barrier and no idle lanes.
+// 1. the controls of every sample (lines 4-9), into U;
+extern "C" __global__ void __launch_bounds__(128) ramppi_sample_kernel(
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    float* __restrict__ U) {
+  using namespace ramppi;
+  const int m = blockIdx.x * blockDim.x + threadIdx.x;
+  if (m >= RS.M) return;
+  float eps[RAMPPI_NU];
+  for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
+  for (int k = 0; k < RS.K; ++k) {
+    exploration_step(m, k, in->iteration, eps);
+    for (int j = 0; j < RAMPPI_NU; ++j) {
+      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
+      U[(k * RAMPPI_NU + j) * RS.M + m] = clampf(mean + eps[j], RS.u_min[j], RS.u_max[j]);
+    }
   }
+}
+
+// 2. every rollout, thread t = m (N + 1) + n (n = N the nominal one), into S and L, P [M][N];
+extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
+    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
+    const float* __restrict__ U, float* __restrict__ S, float* __restrict__ Lbuf,
+    float* __restrict__ Pbuf) {
+  using namespace ramppi;
+  const long long t = static_cast<long long>(blockIdx.x) * blockDim.x + threadIdx.x;
+  const int N = RS.N;
+  if (t >= static_cast<long long>(RS.M) * (N + 1)) return;
+  const int m = static_cast<int>(t / (N + 1)), n = static_cast<int>(t % (N + 1));
+  float L, peak;
+  rollout(in->ctx, V, GlobalControls{U, m}, m, n, n == N, in->iteration, L, peak);
+  if (n == N) {
+    S[m] = L;
+  } else {
+    Lbuf[static_cast<size_t>(m) * N + n] = L;
+    Pbuf[static_cast<size_t>(m) * N + n] = peak;
+  }
+}
+
+// 3. the risk stage, one block per sample.
+extern "C" __global__ void __launch_bounds__(512) ramppi_rank_kernel(
+    const float* __restrict__ Lbuf, const float* __restrict__ Pbuf, float* __restrict__ S,
+    float* __restrict__ rho, float* __restrict__ St) {
+  using namespace ramppi;
+  extern __shared__ float sh[];
+  const int N = RS.N, m = blockIdx.x;
+  float* sL = sh;                                // [N]
+  float* sP = sL + N;                            // [N]
+  float* red = sP + N;                           // [36]
+  int* rank = reinterpret_cast<int*>(red + 36);  // [N]
+  for (int i = threadIdx.x; i < N; i += blockDim.x) {
+    sL[i] = Lbuf[static_cast<size_t>(m) * N + i];
+    sP[i] = Pbuf[static_cast<size_t>(m) * N + i];
+  }
+  __syncthreads();
+  risk_stage(m, S[m], sL, sP, rank, red, S, rho, St);
 }
 
 // Lines 22-23, pass 1: per-block minimum of S~.

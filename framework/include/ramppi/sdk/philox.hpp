@@ -104,9 +104,11 @@ struct RngStream {
     const float u2 = uniform();
     const float r = sqrtf(-2.0f * logf(u1));
     const float t = 2.0f * kPi * u2;
-    spare = r * sinf(t);
+    float st, ct;
+    sincosf(t, &st, &ct);  // the same values as sinf, cosf (glibc and CUDA), one reduction
+    spare = r * st;
     has_spare = 1;
-    return r * cosf(t);
+    return r * ct;
   }
 };
 
