@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
@@ -150,12 +151,15 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     const double drho = std::abs(rc - rg) / std::max(1.0, std::abs(rc));
     float dctl = 0;
     for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
-    MESSAGE((fast ? "fast math" : "precise") << ": mean S rel " << dS << ", mean rho rel " << drho
+    const std::string mode = fast ? "fast math" : "precise";
+    MESSAGE(mode << ": mean S rel " << dS << ", mean rho rel " << drho
             << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
             << "), |du0| " << dctl);
-    CHECK(dS <= 1e-2);
-    CHECK(drho <= 2e-2);
-    CHECK(differ <= M / 10);
-    CHECK(dctl <= 5e-2f);
+    // Measured on an H100 (2026-12-13): worst sample 1.3e-5 precise, 2.6e-5 fast math; means
+    // 1e-8 / 2.6e-7; control 6e-8 / 1.2e-7. The bounds leave room for indicator flips.
+    CHECK(dS <= 1e-4);
+    CHECK(drho <= 1e-4);
+    CHECK(differ <= M / 20);
+    CHECK(dctl <= 1e-3f);
   }
 }
