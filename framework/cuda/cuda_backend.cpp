@@ -139,7 +139,10 @@ class CudaBackend final : public Backend {
                                                                   : "ramppi_mppi_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
     // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
-    // grid of rollouts, then a block per sample for the risk stage). RAMPPI_CUDA_RISK_LAYOUT.
+    // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
+    // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
+    // so split from N = 256 on. RAMPPI_CUDA_RISK_LAYOUT=block|split forces one.
+    split_ = N >= 256;
     if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
     if (split_) {
       RAMPPI_CU(d.cuModuleGetFunction(&k_sample_, module_, "ramppi_sample_kernel"));

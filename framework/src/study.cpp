@@ -409,6 +409,15 @@ Study load_study(const StudyOptions& o) {
       if (!t || t->empty())
         throw ConfigError(fmt::format("{}:{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
                                       source, line_of(*node), name));
+      // The axis name becomes a column of results.csv beside the study's own columns.
+      static const char* const reserved[] = {"id", "seed", "risk", "samples", "rollouts",
+                                             "wall_s", "laps", "failed", "failure"};
+      for (const char* r : reserved)
+        if (name == r)
+          throw ConfigError(fmt::format("{}:{}: [variants.{}]: '{}' is a column of results.csv "
+                                        "already (the study's own); name the axis otherwise, "
+                                        "e.g. [variants.setting]",
+                                        source, line_of(*node), name, name));
       Axis ax;
       ax.name = name;
       ax.short_name = name;

@@ -265,5 +265,14 @@ uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [
                                     (d / "bad.toml").string(), (d / "bad").string()));
   CHECK(bad.code != 0);
   CHECK(bad.out.find("nope") != std::string::npos);
+
+  // A variant axis may not take the name of one of the study's own columns.
+  std::ofstream(d / "clash.toml") << "[study]\nbase = \"base.toml\"\n[variants.risk]\n"
+                                     "a1 = { \"controller.risk.penalty\" = 1.0 }\n";
+  const Result clash = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
+                                      (d / "clash.toml").string(), (d / "clash").string()));
+  CHECK(clash.code != 0);
+  CHECK(clash.out.find("clash.toml:3") != std::string::npos);
+  CHECK(clash.out.find("[variants.setting]") != std::string::npos);
   fs::remove_all(d);
 }
