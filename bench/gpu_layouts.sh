@@ -2,16 +2,7 @@
 # One device call comparing the RA-MPPI kernel layouts (block, split) and register caps, with
 # the CUDA tests run under both layouts (docs/benchmarks.md, version 4). Output in $OUT.
 set -u
-here=$(pwd)
-if [ "$here" != /work/main ] && [ ! -e /work/main ]; then mkdir -p /work && ln -s "$here" /work/main; fi
-cd /work/main
-export LD_LIBRARY_PATH=/work/main/build/deps:${LD_LIBRARY_PATH:-}
-export RAMPPI_CACHE_DIR=/tmp/jit-cache
-OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
-b=./build/ramppi
-cfg=configs/bench/ra_mppi_bicycle.toml
-sed -e 's/^exploration = "integrated"/exploration = "integrated"\ncuda_fast_math = true/' \
-    -e 's|"../tracks/paper.toml"|"/work/main/configs/tracks/paper.toml"|' $cfg > /tmp/fast.toml
+source "$(dirname "$0")/device_env.sh"
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
 ./build/tests/test_cuda > "$OUTDIR/test_cuda_block.txt" 2>&1; echo "test_cuda (block layout) rc=$?"

@@ -4,12 +4,7 @@
 # tarred into $OUT (the device tool returns files at most two folders deep).
 #   bench/gpu_race.sh SECONDS STUDY NAME [extra ramppi study args...]
 set -u
-here=$(pwd)
-if [ "$here" != /work/main ] && [ ! -e /work/main ]; then mkdir -p /work && ln -s "$here" /work/main; fi
-cd /work/main
-export LD_LIBRARY_PATH=/work/main/build/deps:${LD_LIBRARY_PATH:-}
-export RAMPPI_CACHE_DIR=/tmp/jit-cache
-OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
+source "$(dirname "$0")/device_env.sh"
 limit=$1 study=$2 name=$3; shift 3
 start=$(date +%s)
 timeout "$limit" ./build/ramppi study "$study" --out "/tmp/runs/$name" --quiet --no-plot \

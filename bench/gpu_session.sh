@@ -5,16 +5,7 @@
 # libfmt and libtomlplusplus). Everything lands in $OUT; the end of stdout is the summary.
 #   bench/gpu_session.sh [--no-sanitizer] [--no-ncu]
 set -u
-here=$(pwd)
-if [ "$here" != /work/main ] && [ ! -e /work/main ]; then mkdir -p /work && ln -s "$here" /work/main; fi
-cd /work/main
-export LD_LIBRARY_PATH=/work/main/build/deps:${LD_LIBRARY_PATH:-}
-export RAMPPI_CACHE_DIR=/tmp/jit-cache
-OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
-b=./build/ramppi
-cfg=configs/bench/ra_mppi_bicycle.toml
-sed -e 's/^exploration = "integrated"/exploration = "integrated"\ncuda_fast_math = true/' \
-    -e 's|"../tracks/paper.toml"|"/work/main/configs/tracks/paper.toml"|' $cfg > /tmp/fast.toml
+source "$(dirname "$0")/device_env.sh"
 sed -e 's/^\[controller\]/[controller]\ncuda_fast_math = true/' configs/bench/mppi_unicycle.toml > /tmp/uni_fast.toml
 nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm,clocks.mem --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
