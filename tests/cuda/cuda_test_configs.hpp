@@ -124,6 +124,9 @@ inline std::vector<std::pair<std::string, std::string>> cuda_configs() {
   v.push_back({"integrated_white_mppi", di_config(cvar, gauss, "exploration = \"integrated\"\ngamma = 0.1")});
   v.push_back({"bicycle_track", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 2")});
   v.push_back({"bicycle_euler", race_config("plugin = \"dynamic_bicycle\"\nintegrator = \"euler\"\nsubsteps = 1")});
+  v.push_back({"bicycle_speed_cost", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 1") +
+                                         "\n[[cost]]\nplugin = \"speed\"\nweight = 0.6\nv_ref = 2.0\n"
+                                         "below_only = true\n"});
   std::string uni = race_config("plugin = \"unicycle\"");
   uni.replace(uni.find("u_min = [-1.0, -0.47]"), 21, "u_min = [0.0, -3.0]");
   uni.replace(uni.find("u_max = [1.0, 0.47]"), 19, "u_max = [2.0, 3.0]");

@@ -1,4 +1,4 @@
-// Cost plugins (track_boundary, obstacles, lateral_deviation, progress, quadratic) against
+// Cost plugins (track_boundary, obstacles, lateral_deviation, speed, progress, quadratic) against
 // hand-computed values on a hand-built world: a straight track along +x with e = y,
 // s = x mod 1.5 (a 1.5 m "closed" centreline, so the start/finish seam is at x = 1.5) and
 // half-width h = 0.3, sampled on a 0.01 m grid covering x in [0, 2], y in [-0.4, 0.4].
@@ -154,6 +154,20 @@ TEST_CASE("lateral_deviation: e(x)^2") {
   CHECK(std::fabs(eval(c, w.ctx, {0.7f, 0.f})) < 1e-10f);
   WorldFixture none(false);
   CHECK(eval(c, none.ctx, {0.7f, 0.3f}) == 0.f);
+}
+
+TEST_CASE("speed: (v - v_ref)^2, one-sided when asked, v_index checked") {
+  WorldFixture w;
+  auto c = cost_plugin("speed", "v_ref = 2.5", {6, 2});
+  CHECK(eval(c, w.ctx, {0.f, 0.f, 0.f, 1.0f}) == doctest::Approx(2.25));
+  CHECK(eval(c, w.ctx, {0.f, 0.f, 0.f, 3.5f}) == doctest::Approx(1.0));
+  CHECK(eval(c, w.ctx, {0.f, 0.f, 0.f, 2.5f}) == 0.f);
+  auto below = cost_plugin("speed", "v_ref = 2.5\nbelow_only = true", {6, 2});
+  CHECK(eval(below, w.ctx, {0.f, 0.f, 0.f, 1.0f}) == doctest::Approx(2.25));
+  CHECK(eval(below, w.ctx, {0.f, 0.f, 0.f, 3.5f}) == 0.f);
+  auto other = cost_plugin("speed", "v_ref = -1.0\nv_index = 1", {6, 2});
+  CHECK(eval(other, w.ctx, {0.f, 1.f}) == doctest::Approx(4.0));
+  CHECK_THROWS_AS(cost_plugin("speed", "v_index = 6", {6, 2}), ramppi::ConfigError);
 }
 
 TEST_CASE("progress: c4 - c5 s with s from the iteration's start state, wrap-safe") {
