@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   study->add_option("--laps", so.laps, "Override the study's laps")->check(CLI::PositiveNumber);
   study->add_option("--seeds", so.seeds, "Override the study's seeds")->delimiter(',');
   study->add_option("--set", so.sets, "key=value override for every point (e.g. controller.backend=cuda)");
-  study->add_flag("--dry-run", so.dry_run, "List the points, run nothing");
+  study->add_flag("--dry-run", so.dry_run, "List the points and check that each point's config loads; run nothing");
   study->add_flag("--no-plot", so.no_plot, "Do not draw the plots at the end");
   study->add_flag("--quiet", so.quiet, "No progress line");
 

@@ -967,9 +967,34 @@ int run_study(const StudyOptions& o) {
              changed ? fmt::format(" ({} with a changed config)", changed) : "", workers);
   std::fflush(stdout);
   if (o.dry_run) {
-    for (size_t i = 0; i < points.size(); ++i)
-      fmt::print("  {} {}  M {} N {}\n", rows[i].empty() ? "run " : "done", points[i].id,
-                 points[i].samples, points[i].rollouts);
+    // Each point's config is loaded as a run would load it (plugins, parameters, world), once
+    // per point of the first seed: the seeds change nothing else.
+    const fs::path tmp = fs::temp_directory_path() / fmt::format("ramppi-dry-run-{}", ::getpid());
+    fs::create_directories(tmp);
+    int bad = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      std::string status = rows[i].empty() ? "run " : "done", why;
+      if (points[i].seed == st.seeds.front()) {
+        const fs::path f = tmp / (points[i].id + ".toml");
+        write_text(f, points[i].config_text);
+        try {
+          ControllerConfig cc = load_controller_config(f);
+          (void)load_simulation_config(f, cc);
+        } catch (const std::exception& e) {
+          status = "bad ";
+          why = e.what();
+          for (size_t at; (at = why.find(f.string())) != std::string::npos;)
+            why.replace(at, f.string().size(), "the point's config");
+          why = ": " + why;
+          ++bad;
+        }
+      }
+      fmt::print("  {} {}  M {} N {}{}\n", status, points[i].id, points[i].samples, points[i].rollouts, why);
+    }
+    fs::remove_all(tmp);
+    if (bad > 0)
+      throw ConfigError(fmt::format("{}: {} of the study's points have a config that does not load "
+                                    "(marked bad above)", st.file.string(), bad));
     return 0;
   }
 

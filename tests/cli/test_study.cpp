@@ -266,6 +266,13 @@ uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [
   CHECK(bad.code != 0);
   CHECK(bad.out.find("nope") != std::string::npos);
 
+  // --dry-run loads every point's config: a bad key fails there already, with its message.
+  const Result bad_dry = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
+                                        (d / "bad.toml").string(), (d / "bad_dry").string()));
+  CHECK(bad_dry.code != 0);
+  CHECK(bad_dry.out.find("bad ") != std::string::npos);
+  CHECK(bad_dry.out.find("nope") != std::string::npos);
+
   // A variant axis may not take the name of one of the study's own columns.
   std::ofstream(d / "clash.toml") << "[study]\nbase = \"base.toml\"\n[variants.risk]\n"
                                      "a1 = { \"controller.risk.penalty\" = 1.0 }\n";
@@ -274,5 +281,22 @@ uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [
   CHECK(clash.code != 0);
   CHECK(clash.out.find("clash.toml:3") != std::string::npos);
   CHECK(clash.out.find("[variants.setting]") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("every shipped study (configs/studies/) and its points' configs are valid") {
+  const fs::path d = scratch("shipped");
+  int studies = 0;
+  for (const auto& e : fs::directory_iterator(RAMPPI_SOURCE_DIR "/configs/studies")) {
+    if (e.path().extension() != ".toml") continue;
+    CAPTURE(e.path().string());
+    const Result r = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI, e.path().string(),
+                                    (d / e.path().stem()).string()));
+    INFO(r.out);
+    CHECK(r.code == 0);
+    CHECK(r.out.find(" to run") != std::string::npos);
+    ++studies;
+  }
+  CHECK(studies >= 6);
   fs::remove_all(d);
 }
