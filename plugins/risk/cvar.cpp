@@ -8,16 +8,9 @@ struct Cvar {
   struct Params {
     float alpha = 0.5f;
   };
-  // k = ceil((1 - alpha) N) clamped to [1, N]. alpha is a float (1 - 0.9f = 0.10000002), so a
-  // product within 1e-6 + 2e-7 N of an integer counts as that integer (N = 1e5, alpha = 0.9:
-  // k = 10000, not 10001).
-  RAMPPI_HD static int tail_count(float alpha, int n) {
-    const float x = (1.f - alpha) * static_cast<float>(n);
-    int k = static_cast<int>(ceilf(x - (1e-6f + 2e-7f * static_cast<float>(n))));
-    if (k < 1) k = 1;
-    if (k > n) k = n;
-    return k;
-  }
+  // k = ceil((1 - alpha) N) clamped to [1, N], tolerant of float round-off (N = 1e5,
+  // alpha = 0.9: k = 10000, not 10001).
+  RAMPPI_HD static int tail_count(float alpha, int n) { return ramppi::fraction_count(1.f - alpha, n); }
   template <class Samples>
   RAMPPI_HD static float evaluate(const Params& p, const Samples& s) {
     const int n = s.size();

@@ -8,15 +8,9 @@ struct ValueAtRisk {
   struct Params {
     float alpha = 0.5f;
   };
-  // k = ceil(alpha N) clamped to [1, N]. alpha is a float (0.3f = 0.30000001), so a product
-  // within 1e-6 + 2e-7 N of an integer counts as that integer: alpha = 0.3, N = 10 gives k = 3.
-  RAMPPI_HD static int rank(float alpha, int n) {
-    const float x = alpha * static_cast<float>(n);
-    int k = static_cast<int>(ceilf(x - (1e-6f + 2e-7f * static_cast<float>(n))));
-    if (k < 1) k = 1;
-    if (k > n) k = n;
-    return k;
-  }
+  // k = ceil(alpha N) clamped to [1, N], tolerant of float round-off (alpha = 0.3, N = 10:
+  // k = 3).
+  RAMPPI_HD static int rank(float alpha, int n) { return ramppi::fraction_count(alpha, n); }
   template <class Samples>
   RAMPPI_HD static float evaluate(const Params& p, const Samples& s) {
     const int n = s.size();

@@ -22,6 +22,7 @@
 #pragma once
 #include "params.hpp"
 #include "risk_samples.hpp"
+#include "risk_stage.hpp"
 
 namespace ramppi::detail {
 template <class M>
