@@ -137,7 +137,7 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel"
                                                      : presample_ ? "ramppi_mppi_presampled_kernel"
                                                                   : "ramppi_mppi_kernel"));
-    RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
+    if (presample_) RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
     // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
     // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
     // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,

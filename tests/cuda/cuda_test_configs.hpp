@@ -1,8 +1,6 @@
 // Configs that together use every shipped plugin, for the CUDA compile and parity tests.
 // Each is small (fast on the CPU backend) and well conditioned for CPU/GPU comparison.
 #pragma once
-#include <fstream>
-#include <sstream>
 #include <fmt/format.h>
 
 #include <string>
@@ -10,13 +8,6 @@
 #include <vector>
 
 namespace ramppi::test {
-
-inline std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 inline std::string di_config(const std::string& risk, const std::string& noise,
                              const std::string& extra = "") {

@@ -119,13 +119,15 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     MESSAGE("SKIPPED: no CUDA device: " << why);
     return;
   }
-  std::string text = ramppi::test::read_text(RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml");
-  text.replace(text.find("samples = 1024"), 14, "samples = 256");
-  text.replace(text.find("rollouts = 300"), 14, "rollouts = 64");
+  const char* bench = RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml";
   for (const bool fast : {false, true}) {
     CAPTURE(fast);
-    auto a = ramppi::parse_controller_config(text, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
-    auto b = ramppi::parse_controller_config(text, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
+    auto a = ramppi::load_controller_config(bench);
+    auto b = ramppi::load_controller_config(bench);
+    for (auto* c : {&a, &b}) {  // smaller, as `ramppi bench --samples --rollouts` does
+      c->settings.samples = 256;
+      c->settings.rollouts = 64;
+    }
     a.settings.backend = "cpu";
     b.settings.backend = "cuda";
     b.settings.cuda_fast_math = fast;

@@ -27,12 +27,24 @@ __device__ __forceinline__ void exploration_raw(int m, int k, unsigned iteration
   }
 }
 
-// eps_k = e_k (white) or eps_{k-1} + e_k dt (integrated), shared by both rollout kernels.
+// eps_k = e_k (white) or eps_{k-1} + e_k dt (integrated), one component.
+__device__ __forceinline__ float next_eps(float eps, float e) {
+  return RS.integrated ? eps + e * RS.dt : e;
+}
+
+// eps_k of sample m from its raw noise, every component.
 __device__ __forceinline__ void exploration_step(int m, int k, unsigned iteration,
                                                  float* eps) {
   float e[RAMPPI_NU];
   exploration_raw(m, k, iteration, e);
-  for (int i = 0; i < RAMPPI_NU; ++i) eps[i] = RS.integrated ? eps[i] + e[i] * RS.dt : e[i];
+  for (int i = 0; i < RAMPPI_NU; ++i) eps[i] = next_eps(eps[i], e[i]);
+}
+
+// u^m_k, component j (lines 6-9): v_k + eps for m < with_mean, eps alone otherwise, clamped.
+__device__ __forceinline__ float sampled_control(const float* __restrict__ V, int m, int k, int j,
+                                                 float eps) {
+  const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
+  return clampf(mean + eps, RS.u_min[j], RS.u_max[j]);
 }
 
 __device__ __forceinline__ float control_cost(const float* v, const float* u) {
@@ -83,14 +95,13 @@ __device__ __forceinline__ void mppi_rollout(const IterationInput* __restrict__ 
       for (int j = 0; j < RAMPPI_NU; ++j) e[j] = e_next[j];
       if (k + 1 < RS.K)
         for (int j = 0; j < RAMPPI_NU; ++j) e_next[j] = E[((k + 1) * RAMPPI_NU + j) * RS.M + m];
-      for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = RS.integrated ? eps[j] + e[j] * RS.dt : e[j];
+      for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = next_eps(eps[j], e[j]);
     } else {
       exploration_step(m, k, iteration, eps);
     }
     float uk[RAMPPI_NU];
     for (int j = 0; j < RAMPPI_NU; ++j) {
-      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
-      uk[j] = clampf(mean + eps[j], RS.u_min[j], RS.u_max[j]);
+      uk[j] = sampled_control(V, m, k, j, eps[j]);
       U[(k * RAMPPI_NU + j) * RS.M + m] = uk[j];
     }
     cost += hook_running(c, x, uk, k);
@@ -215,12 +226,10 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   __syncthreads();
   if (threadIdx.x < RAMPPI_NU) {  // one thread per control component, the sums of exploration_step
     const int j = threadIdx.x;
-    float acc = 0.f;
+    float eps = 0.f;
     for (int k = 0; k < K; ++k) {
-      float e = su[k * RAMPPI_NU + j];
-      if (RS.integrated) e = acc = acc + e * RS.dt;
-      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
-      su[k * RAMPPI_NU + j] = clampf(mean + e, RS.u_min[j], RS.u_max[j]);
+      eps = next_eps(eps, su[k * RAMPPI_NU + j]);
+      su[k * RAMPPI_NU + j] = sampled_control(V, m, k, j, eps);
     }
   }
   __syncthreads();
@@ -253,10 +262,8 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_sample_kernel(
   for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
   for (int k = 0; k < RS.K; ++k) {
     exploration_step(m, k, in->iteration, eps);
-    for (int j = 0; j < RAMPPI_NU; ++j) {
-      const float mean = m < RS.with_mean ? __ldg(V + k * RAMPPI_NU + j) : 0.f;
-      U[(k * RAMPPI_NU + j) * RS.M + m] = clampf(mean + eps[j], RS.u_min[j], RS.u_max[j]);
-    }
+    for (int j = 0; j < RAMPPI_NU; ++j)
+      U[(k * RAMPPI_NU + j) * RS.M + m] = sampled_control(V, m, k, j, eps[j]);
   }
 }
 
