@@ -128,6 +128,17 @@ RunSummary run_config(const fs::path& config, const fs::path& out, const RunFile
 
 // ---------------------------------------------------------------- study definition
 
+// The columns of results.csv after id, the axes, seed and risk.
+const std::vector<std::string> kMetricColumns = {
+    "samples", "rollouts", "laps", "invalid_laps", "lap_time_mean_s", "lap_time_std_s",
+    "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
+    "scored_distance_laps", "collisions_per_lap_distance",
+    "scored_obstacle_collisions", "scored_boundary_violations", "obstacle_collisions",
+    "boundary_violations", "obstacle_time_s", "boundary_time_s", "progress_jumps",
+    "min_obstacle_clearance_m", "sim_time_s", "iterations", "iteration_ms_median",
+    "iteration_ms_mean", "wall_s", "failed", "failure"};
+
+
 namespace {
 
 using detail::TableReader;
@@ -410,14 +421,12 @@ Study load_study(const StudyOptions& o) {
         throw ConfigError(fmt::format("{}:{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
                                       source, line_of(*node), name));
       // The axis name becomes a column of results.csv beside the study's own columns.
-      static const char* const reserved[] = {"id", "seed", "risk", "samples", "rollouts",
-                                             "wall_s", "laps", "failed", "failure"};
-      for (const char* r : reserved)
-        if (name == r)
-          throw ConfigError(fmt::format("{}:{}: [variants.{}]: '{}' is a column of results.csv "
-                                        "already (the study's own); name the axis otherwise, "
-                                        "e.g. [variants.setting]",
-                                        source, line_of(*node), name, name));
+      if (name == "id" || name == "seed" || name == "risk" ||
+          std::find(kMetricColumns.begin(), kMetricColumns.end(), name) != kMetricColumns.end())
+        throw ConfigError(fmt::format("{}:{}: [variants.{}]: '{}' is a column of results.csv "
+                                      "already (the study's own); name the axis otherwise, "
+                                      "e.g. [variants.setting]",
+                                      source, line_of(*node), name, name));
       Axis ax;
       ax.name = name;
       ax.short_name = name;
@@ -554,15 +563,6 @@ std::vector<Point> make_points(const Study& st) {
 }
 
 // ---------------------------------------------------------------- rows and CSV
-
-const std::vector<std::string> kMetricColumns = {
-    "samples", "rollouts", "laps", "invalid_laps", "lap_time_mean_s", "lap_time_std_s",
-    "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
-    "scored_distance_laps", "collisions_per_lap_distance",
-    "scored_obstacle_collisions", "scored_boundary_violations", "obstacle_collisions",
-    "boundary_violations", "obstacle_time_s", "boundary_time_s", "progress_jumps",
-    "min_obstacle_clearance_m", "sim_time_s", "iterations", "iteration_ms_median",
-    "iteration_ms_mean", "wall_s", "failed", "failure"};
 
 std::string csv_field(const std::string& v) {
   if (v.find_first_of(",\"\n") == std::string::npos) return v;
