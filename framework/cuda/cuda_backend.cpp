@@ -89,8 +89,10 @@ PipelineSettings make_settings(const ControllerConfig& c) {
 class CudaBackend final : public Backend {
  public:
   explicit CudaBackend(const ControllerConfig& c) : c_(c), set_(make_settings(c)) {
-    const Driver& d = driver();
     const auto t0 = std::chrono::steady_clock::now();
+    const Driver& d = driver();  // the first call opens libcuda.so.1 and runs cuInit
+    const auto t_init = std::chrono::steady_clock::now();
+    init_ms_ = std::chrono::duration<double, std::milli>(t_init - t0).count();
     RAMPPI_CU(d.cuDeviceGet(&dev_, 0));
     int major = 0, minor = 0, smem_optin = 0;
     RAMPPI_CU(d.cuDeviceGetAttribute(&major, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MAJOR, dev_));
@@ -101,7 +103,7 @@ class CudaBackend final : public Backend {
     device_name_ = name;
     RAMPPI_CU(d.cuDevicePrimaryCtxRetain(&ctx_, dev_));
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
-    context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_init).count();
 
     // The update's split: enough blocks to occupy the chip (two per SM) for small M, chunks of
     // at most 1024 samples for large M.
@@ -145,8 +147,18 @@ class CudaBackend final : public Backend {
     split_ = N >= 256;
     if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
     if (split_) {
-      RAMPPI_CU(d.cuModuleGetFunction(&k_sample_, module_, "ramppi_sample_kernel"));
       RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
+      // A block of 128 rollout threads spans at most this many samples, whose controls it
+      // holds in shared memory.
+      const long long span = std::min<long long>(M, 1 + (127 + N) / (N + 1));
+      roll_smem_ = static_cast<size_t>(span) * K * nu * 4;
+      if (roll_smem_ > static_cast<size_t>(smem_optin))
+        throw BackendError(fmt::format(
+            "the split layout needs {} KB of shared memory per block for the controls of {} "
+            "samples (horizon {}), the device offers {} KB: use RAMPPI_CUDA_RISK_LAYOUT=block or "
+            "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
+      if (roll_smem_ > 48 * 1024)
+        RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
       RAMPPI_CU(d.cuModuleGetFunction(&k_rank_, module_, "ramppi_rank_kernel"));
       rank_threads_ = std::min(512, (N + 31) / 32 * 32);
       rank_smem_ = static_cast<size_t>(3 * N + 36) * 4;
@@ -220,8 +232,11 @@ class CudaBackend final : public Backend {
     if (h_in_) d.cuMemFreeHost(h_in_);
     if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
     if (profile_ && profiled_ > 0)
-      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}, min {:.4f}, "
+      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}{}, min {:.4f}, "
                  "weights {:.4f}, finalize {:.4f}\n", profiled_, prof_ms_[0] / profiled_,
+                 split_ ? fmt::format(" (rollouts {:.4f}, risk stage {:.4f})", prof_ms_[4] / profiled_,
+                                      (prof_ms_[0] - prof_ms_[4]) / profiled_)
+                        : std::string(),
                  prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
     // The module stays loaded with the primary context until process exit (anchors.md).
@@ -236,10 +251,10 @@ class CudaBackend final : public Backend {
                    : fmt::format("{} kernel {} blocks x 128 threads",
                                  presample_ ? "noise kernel + presampled rollout" : "rollout",
                                  (set_.M + 127) / 128);
-    return fmt::format("cuda on {}: driver + context {:.1f} ms, fused kernel {} in {:.1f} ms, "
-                       "module load {:.1f} ms, backend ready in {:.1f} ms; {}, update {} blocks "
-                       "of {} samples",
-                       device_name_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
+    return fmt::format("cuda on {}: driver load + cuInit {:.1f} ms, context {:.1f} ms, fused kernel {} in "
+                       "{:.1f} ms, module load {:.1f} ms, backend ready in {:.1f} ms; {}, update {} "
+                       "blocks of {} samples",
+                       device_name_, init_ms_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
                        jit_ms_, load_ms_, setup_ms_, shape, set_.blocks, set_.chunk);
   }
 
@@ -259,6 +274,10 @@ class CudaBackend final : public Backend {
       for (int i = 0; i < 4; ++i) {
         RAMPPI_CU(d.cuEventElapsedTime(&ms, events_[i], events_[i + 1]));
         prof_ms_[i] += ms;
+      }
+      if (split_) {
+        RAMPPI_CU(d.cuEventElapsedTime(&ms, events_[0], events_[5]));
+        prof_ms_[4] += ms;
       }
       ++profiled_;
     } else {
@@ -312,12 +331,11 @@ class CudaBackend final : public Backend {
     if (events) RAMPPI_CU(d.cuEventRecord(events_[0], stream_));
     if (split_) {
       CUdeviceptr Lb = d_L_.get(), Pb = d_P_.get();
-      void* sample_args[] = {&in, &V, &U};
-      RAMPPI_CU(d.cuLaunchKernel(k_sample_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, sample_args, nullptr));
       void* roll_args[] = {&in, &V, &U, &S, &Lb, &Pb};
       const long long threads = static_cast<long long>(set_.M) * (set_.N + 1);
-      RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1, 0,
-                                 stream_, roll_args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1,
+                                 static_cast<unsigned>(roll_smem_), stream_, roll_args, nullptr));
+      if (events) RAMPPI_CU(d.cuEventRecord(events_[5], stream_));
       void* rank_args[] = {&Lb, &Pb, &S, &rho, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_rank_, set_.M, 1, 1, rank_threads_, 1, 1, static_cast<unsigned>(rank_smem_),
                                  stream_, rank_args, nullptr));
@@ -367,9 +385,9 @@ class CudaBackend final : public Backend {
   CUfunction k_main_ = nullptr, k_noise_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr,
              k_final_ = nullptr;
   bool presample_ = false, split_ = false;
-  CUfunction k_sample_ = nullptr, k_rollouts_ = nullptr, k_rank_ = nullptr;
+  CUfunction k_rollouts_ = nullptr, k_rank_ = nullptr;
   int rank_threads_ = 32;
-  size_t rank_smem_ = 0;
+  size_t rank_smem_ = 0, roll_smem_ = 0;
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
@@ -378,12 +396,12 @@ class CudaBackend final : public Backend {
   IterationInput* h_in_ = nullptr;
   CUgraphExec graph_exec_ = nullptr;
   bool profile_ = false;
-  CUevent events_[5] = {};
-  double prof_ms_[4] = {0, 0, 0, 0};
+  CUevent events_[6] = {};
+  double prof_ms_[5] = {0, 0, 0, 0, 0};  // main, min, weights, finalize; rollouts (split)
   int profiled_ = 0;
   float* h_out_ = nullptr;
   std::string device_name_;
-  double jit_ms_ = 0, setup_ms_ = 0, context_ms_ = 0, load_ms_ = 0;
+  double jit_ms_ = 0, setup_ms_ = 0, init_ms_ = 0, context_ms_ = 0, load_ms_ = 0;
   bool jit_cached_ = false;
 };
 

@@ -129,17 +129,33 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_presampled_kernel(
 }
 
 namespace ramppi {
-// The controls of sample m at step k, component j: from shared memory (block layout) or from
-// U in global memory (split layout).
+// The controls of sample m at step k, component j, from shared memory.
 struct SharedControls {
   const float* s;
   __device__ float operator()(int k, int j) const { return s[k * RAMPPI_NU + j]; }
 };
-struct GlobalControls {
-  const float* __restrict__ U;
-  int m;
-  __device__ float operator()(int k, int j) const { return U[(k * RAMPPI_NU + j) * RS.M + m]; }
-};
+
+// Lines 4-9 for the samples m0 .. m0 + count - 1, by the whole block, into su ([count][K * NU]
+// in shared memory): one thread per (sample, step) draws the raw noise, then one thread per
+// (sample, component) runs the sums of exploration_step along k. Ends with a barrier.
+__device__ __forceinline__ void draw_controls(int m0, int count, unsigned iteration,
+                                              const float* __restrict__ V, float* su) {
+  const int K = RS.K, KU = RS.K * RAMPPI_NU;
+  for (int i = threadIdx.x; i < count * K; i += blockDim.x)
+    exploration_raw(m0 + i / K, i % K, iteration, su + (i / K) * KU + (i % K) * RAMPPI_NU);
+  __syncthreads();
+  for (int i = threadIdx.x; i < count * RAMPPI_NU; i += blockDim.x) {
+    const int s = i / RAMPPI_NU, j = i % RAMPPI_NU;
+    float* u = su + s * KU + j;
+    float eps = 0.f;
+#pragma unroll 4
+    for (int k = 0; k < K; ++k) {
+      eps = next_eps(eps, u[k * RAMPPI_NU]);
+      u[k * RAMPPI_NU] = sampled_control(V, m0 + s, k, j, eps);
+    }
+  }
+  __syncthreads();
+}
 
 // One rollout of sample m (lines 10-13 and 14-18): the nominal one (cost q + control cost +
 // terminal) or the disturbed rollout n (risk cost l summed into L, its per-step peak). The
@@ -222,17 +238,7 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   float* sP = sL + N;                  // [N]
   float* red = sP + N;                 // [34] + S_m
   int* rank = reinterpret_cast<int*>(red + 36);  // [N]
-  for (int k = threadIdx.x; k < K; k += blockDim.x) exploration_raw(m, k, iteration, su + k * RAMPPI_NU);
-  __syncthreads();
-  if (threadIdx.x < RAMPPI_NU) {  // one thread per control component, the sums of exploration_step
-    const int j = threadIdx.x;
-    float eps = 0.f;
-    for (int k = 0; k < K; ++k) {
-      eps = next_eps(eps, su[k * RAMPPI_NU + j]);
-      su[k * RAMPPI_NU + j] = sampled_control(V, m, k, j, eps);
-    }
-  }
-  __syncthreads();
+  draw_controls(m, 1, iteration, V, su);
   for (int i = threadIdx.x; i < K * RAMPPI_NU; i += blockDim.x) U[i * RS.M + m] = su[i];
   const SharedControls u{su};
   for (int n = threadIdx.x; n <= N; n += blockDim.x) {
@@ -249,36 +255,36 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   risk_stage(m, red[35], sL, sP, rank, red, S, rho, St);
 }
 
-// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): three kernels instead of one, so the
-// rollouts are a flat grid of M (N + 1) threads with no block barrier and no idle lanes.
-// 1. the controls of every sample (lines 4-9), into U;
-extern "C" __global__ void __launch_bounds__(128) ramppi_sample_kernel(
-    const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
-    float* __restrict__ U) {
-  using namespace ramppi;
-  const int m = blockIdx.x * blockDim.x + threadIdx.x;
-  if (m >= RS.M) return;
-  float eps[RAMPPI_NU];
-  for (int j = 0; j < RAMPPI_NU; ++j) eps[j] = 0.f;
-  for (int k = 0; k < RS.K; ++k) {
-    exploration_step(m, k, in->iteration, eps);
-    for (int j = 0; j < RAMPPI_NU; ++j)
-      U[(k * RAMPPI_NU + j) * RS.M + m] = sampled_control(V, m, k, j, eps[j]);
-  }
-}
-
-// 2. every rollout, thread t = m (N + 1) + n (n = N the nominal one), into S and L, P [M][N];
+// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): two kernels instead of one, so the
+// rollouts are a flat grid of M (N + 1) threads with no barrier inside the rollouts and no
+// idle lanes.
+// 1. every rollout, thread t = m (N + 1) + n (n = N the nominal one), into S and L, P [M][N].
+// A block first draws the controls of the samples its threads roll out (at most two for
+// N + 1 >= blockDim) into shared memory, as the block layout does; the block that holds
+// sample m's nominal rollout writes them to U.
 extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
     const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
-    const float* __restrict__ U, float* __restrict__ S, float* __restrict__ Lbuf,
+    float* __restrict__ U, float* __restrict__ S, float* __restrict__ Lbuf,
     float* __restrict__ Pbuf) {
   using namespace ramppi;
-  const long long t = static_cast<long long>(blockIdx.x) * blockDim.x + threadIdx.x;
-  const int N = RS.N;
-  if (t >= static_cast<long long>(RS.M) * (N + 1)) return;
+  extern __shared__ float su[];  // [samples of this block][K * NU]
+  const int N = RS.N, KU = RS.K * RAMPPI_NU;
+  const long long total = static_cast<long long>(RS.M) * (N + 1);
+  const long long t0 = static_cast<long long>(blockIdx.x) * blockDim.x;
+  const long long t_end = min(total, t0 + blockDim.x);
+  const int m0 = static_cast<int>(t0 / (N + 1));
+  const int count = static_cast<int>((t_end - 1) / (N + 1)) - m0 + 1;
+  draw_controls(m0, count, in->iteration, V, su);
+  for (int s = 0; s < count; ++s) {
+    const long long nominal = static_cast<long long>(m0 + s) * (N + 1) + N;
+    if (nominal >= t0 && nominal < t_end)
+      for (int i = threadIdx.x; i < KU; i += blockDim.x) U[i * RS.M + m0 + s] = su[s * KU + i];
+  }
+  const long long t = t0 + threadIdx.x;
+  if (t >= total) return;
   const int m = static_cast<int>(t / (N + 1)), n = static_cast<int>(t % (N + 1));
   float L, peak;
-  rollout(in->ctx, V, GlobalControls{U, m}, m, n, n == N, in->iteration, L, peak);
+  rollout(in->ctx, V, SharedControls{su + (m - m0) * KU}, m, n, n == N, in->iteration, L, peak);
   if (n == N) {
     S[m] = L;
   } else {
@@ -287,7 +293,7 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
   }
 }
 
-// 3. the risk stage, one block per sample.
+// 2. the risk stage, one block per sample.
 extern "C" __global__ void __launch_bounds__(512) ramppi_rank_kernel(
     const float* __restrict__ Lbuf, const float* __restrict__ Pbuf, float* __restrict__ S,
     float* __restrict__ rho, float* __restrict__ St) {
