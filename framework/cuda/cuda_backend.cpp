@@ -114,12 +114,12 @@ class CudaBackend final : public Backend {
     set_.blocks = (set_.M + set_.chunk - 1) / set_.chunk;
     const int M = set_.M, N = set_.N, K = set_.K, nu = c.control_dim();
     threads_ = std::min(512, (N + 1 + 31) / 32 * 32);
-    smem_ = static_cast<size_t>(K * nu + 3 * N + 36) * 4;
+    smem_ = static_cast<size_t>(K * nu + 4 * N + 36) * 4;  // sort keys (8 B), L, peaks, controls
     if (N > 0 && smem_ > static_cast<size_t>(smem_optin))
       throw BackendError(fmt::format(
           "controller.rollouts = {} needs {} KB of shared memory per block on the GPU, the device "
           "offers {} KB: lower rollouts (at most about {})",
-          N, smem_ / 1024, smem_optin / 1024, (smem_optin / 4 - K * nu - 36) / 3));
+          N, smem_ / 1024, smem_optin / 1024, (smem_optin / 4 - K * nu - 36) / 4));
 
     FusedSource src = generate_fused_source(c);
     JitOptions opt;
@@ -159,11 +159,11 @@ class CudaBackend final : public Backend {
             "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
       if (roll_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
-      RAMPPI_CU(d.cuModuleGetFunction(&k_rank_, module_, "ramppi_rank_kernel"));
-      rank_threads_ = std::min(512, (N + 31) / 32 * 32);
-      rank_smem_ = static_cast<size_t>(3 * N + 36) * 4;
-      if (rank_smem_ > 48 * 1024)
-        RAMPPI_CU(d.cuFuncSetAttribute(k_rank_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(rank_smem_)));
+      RAMPPI_CU(d.cuModuleGetFunction(&k_risk_stage_, module_, "ramppi_risk_stage_kernel"));
+      stage_threads_ = std::min(512, (N + 31) / 32 * 32);
+      stage_smem_ = static_cast<size_t>(4 * N + 36) * 4;
+      if (stage_smem_ > 48 * 1024)
+        RAMPPI_CU(d.cuFuncSetAttribute(k_risk_stage_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(stage_smem_)));
     }
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
@@ -246,7 +246,7 @@ class CudaBackend final : public Backend {
   std::string info() const override {
     const std::string shape =
         split_ ? fmt::format("split layout: rollouts {} blocks x 128 threads, risk stage {} blocks x {} threads",
-                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M, rank_threads_)
+                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M, stage_threads_)
         : set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
                    : fmt::format("{} kernel {} blocks x 128 threads",
                                  presample_ ? "noise kernel + presampled rollout" : "rollout",
@@ -336,9 +336,9 @@ class CudaBackend final : public Backend {
       RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1,
                                  static_cast<unsigned>(roll_smem_), stream_, roll_args, nullptr));
       if (events) RAMPPI_CU(d.cuEventRecord(events_[5], stream_));
-      void* rank_args[] = {&Lb, &Pb, &S, &rho, &St};
-      RAMPPI_CU(d.cuLaunchKernel(k_rank_, set_.M, 1, 1, rank_threads_, 1, 1, static_cast<unsigned>(rank_smem_),
-                                 stream_, rank_args, nullptr));
+      void* stage_args[] = {&Lb, &Pb, &S, &rho, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_risk_stage_, set_.M, 1, 1, stage_threads_, 1, 1, static_cast<unsigned>(stage_smem_),
+                                 stream_, stage_args, nullptr));
     } else if (set_.N > 0) {
       void* args[] = {&in, &V, &U, &S, &rho, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
@@ -385,9 +385,9 @@ class CudaBackend final : public Backend {
   CUfunction k_main_ = nullptr, k_noise_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr,
              k_final_ = nullptr;
   bool presample_ = false, split_ = false;
-  CUfunction k_rollouts_ = nullptr, k_rank_ = nullptr;
-  int rank_threads_ = 32;
-  size_t rank_smem_ = 0, roll_smem_ = 0;
+  CUfunction k_rollouts_ = nullptr, k_risk_stage_ = nullptr;
+  int stage_threads_ = 32;
+  size_t stage_smem_ = 0, roll_smem_ = 0;
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;

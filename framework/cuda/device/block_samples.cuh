@@ -1,9 +1,10 @@
 // ramppi CUDA backend (device code, compiled by NVRTC): the block-cooperative twin of
 // HostSamples (sdk/risk_samples.hpp). One thread block holds the N risk costs of one sample
 // in shared memory; every member function is called by all threads of the block and returns
-// the same value to all of them. Order statistics use in-block ranking (rank of L_i =
-// #{j : L_j < L_i} + #{j < i : L_j == L_i}, a permutation of 0..N-1), computed once on the
-// first order-statistic query: no global sort.
+// the same value to all of them. Order statistics sort the N costs in shared memory on the
+// first order-statistic query (a bitonic network, all comparators ascending so that
+// the padding to a power of two stays virtual), by the 64-bit key (value as an order-preserving
+// unsigned, index): the order of L by value, ties by index. No global sort.
 #pragma once
 #include "block_reduce.cuh"
 #include "hd.hpp"
@@ -13,10 +14,10 @@ namespace ramppi {
 struct BlockSamples {
   const float* values;  // shared, [n]
   const float* peaks;   // shared, [n]
-  int* rank;            // shared, [n]
-  float* red;           // shared, [34]
+  unsigned long long* keys;  // shared, [n], 8-byte aligned: the sorted (value, index) keys
+  float* red;                // shared, [34]
   int n;
-  mutable bool ranked;
+  mutable bool sorted;
 
   __device__ int size() const { return n; }
 
@@ -39,35 +40,59 @@ struct BlockSamples {
     return n ? -block_max(m) : 0.f;
   }
 
-  __device__ void ensure_ranks() const {
-    if (ranked) return;
-    for (int i = threadIdx.x; i < n; i += blockDim.x) {
-      const float v = values[i];
-      int r = 0;
-      for (int j = 0; j < n; ++j) {
-        const float w = values[j];
-        r += (w < v) | ((w == v) & (j < i));
-      }
-      rank[i] = r;
-    }
+  // Float bits as an unsigned with the same order (negative values flipped), and back.
+  __device__ static unsigned orderable(float v) {
+    const unsigned u = __float_as_uint(v);
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+  }
+  __device__ static float from_orderable(unsigned long long key) {
+    const unsigned k = static_cast<unsigned>(key >> 32);
+    return __uint_as_float((k & 0x80000000u) ? (k & 0x7fffffffu) : ~k);
+  }
+  __device__ void ensure_sorted() const {
+    if (sorted) return;
+    for (int i = threadIdx.x; i < n; i += blockDim.x)
+      keys[i] = (static_cast<unsigned long long>(orderable(values[i])) << 32) | static_cast<unsigned>(i);
     __syncthreads();
-    ranked = true;
+    int P = 1;
+    while (P < n) P <<= 1;
+    // Keys at n .. P - 1 are +infinity and never move: a comparator (i, l), i < l, with l >= n
+    // leaves key i in place.
+    auto order = [&](int i, int l) {
+      if (l >= n) return;
+      const unsigned long long a = keys[i], b = keys[l];
+      if (b < a) {
+        keys[i] = b;
+        keys[l] = a;
+      }
+    };
+    for (int size = 2; size <= P; size <<= 1) {
+      const int half = size >> 1;
+      for (int t = threadIdx.x; t < P / 2; t += blockDim.x) {  // merge two sorted runs: mirror
+        const int base = (t / half) * size, off = t % half;
+        order(base + off, base + size - 1 - off);
+      }
+      __syncthreads();
+      for (int j = half >> 1; j >= 1; j >>= 1) {  // then half-cleaners
+        for (int t = threadIdx.x; t < P / 2; t += blockDim.x) {
+          const int i = 2 * j * (t / j) + t % j;
+          order(i, i + j);
+        }
+        __syncthreads();
+      }
+    }
+    sorted = true;
   }
   __device__ float kth_smallest(int k) const {
-    ensure_ranks();
+    ensure_sorted();
     k = k < 1 ? 1 : (k > n ? n : k);
-    __syncthreads();
-    for (int i = threadIdx.x; i < n; i += blockDim.x)
-      if (rank[i] == k - 1) red[33] = values[i];
-    __syncthreads();
-    return red[33];
+    return from_orderable(keys[k - 1]);
   }
   __device__ float sum_largest(int k) const {
-    ensure_ranks();
+    ensure_sorted();
     k = k < 0 ? 0 : (k > n ? n : k);
     float s = 0.f;
-    for (int i = threadIdx.x; i < n; i += blockDim.x)
-      if (rank[i] >= n - k) s += values[i];
+    for (int p = n - k + threadIdx.x; p < n; p += blockDim.x) s += from_orderable(keys[p]);
     return block_sum(s);
   }
   __device__ int count_greater(float t) const {

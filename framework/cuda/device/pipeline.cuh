@@ -204,11 +204,12 @@ __device__ __forceinline__ void rollout(const CostContext& c, const float* __res
 }
 
 // Lines 19-21 for sample m, by the whole block: the risk plugin on the B-scaled costs sL (and
-// peaks sP) in shared memory, then rho_m and S~_m. `red` holds 36 floats, `rank` N ints.
-__device__ __forceinline__ void risk_stage(int m, float Sm, float* sL, const float* sP, int* rank,
+// peaks sP) in shared memory, then rho_m and S~_m. `red` holds 36 floats, `keys` N 8-byte keys.
+__device__ __forceinline__ void risk_stage(int m, float Sm, float* sL, const float* sP,
+                                           unsigned long long* keys,
                                            float* red, float* __restrict__ S,
                                            float* __restrict__ rho, float* __restrict__ St) {
-  BlockSamples s{sL, sP, rank, red, RS.N, false};
+  BlockSamples s{sL, sP, keys, red, RS.N, false};
   const float mean = s.mean();
   for (int i = threadIdx.x; i < RS.N; i += blockDim.x) sL[i] = variance_scaled(sL[i], mean, RS.variance_scale);
   __syncthreads();
@@ -233,11 +234,11 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   const CostContext& c = in->ctx;
   extern __shared__ float sh[];
   const int K = RS.K, N = RS.N, m = blockIdx.x;
-  float* su = sh;                      // [K * NU]
+  auto* keys = reinterpret_cast<unsigned long long*>(sh);  // [N], first: 8-byte aligned
+  float* su = sh + 2 * N;              // [K * NU]
   float* sL = su + K * RAMPPI_NU;      // [N]
   float* sP = sL + N;                  // [N]
   float* red = sP + N;                 // [34] + S_m
-  int* rank = reinterpret_cast<int*>(red + 36);  // [N]
   draw_controls(m, 1, iteration, V, su);
   for (int i = threadIdx.x; i < K * RAMPPI_NU; i += blockDim.x) U[i * RS.M + m] = su[i];
   const SharedControls u{su};
@@ -252,7 +253,7 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
     }
   }
   __syncthreads();
-  risk_stage(m, red[35], sL, sP, rank, red, S, rho, St);
+  risk_stage(m, red[35], sL, sP, keys, red, S, rho, St);
 }
 
 // RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): two kernels instead of one, so the
@@ -294,22 +295,22 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
 }
 
 // 2. the risk stage, one block per sample.
-extern "C" __global__ void __launch_bounds__(512) ramppi_rank_kernel(
+extern "C" __global__ void __launch_bounds__(512) ramppi_risk_stage_kernel(
     const float* __restrict__ Lbuf, const float* __restrict__ Pbuf, float* __restrict__ S,
     float* __restrict__ rho, float* __restrict__ St) {
   using namespace ramppi;
   extern __shared__ float sh[];
   const int N = RS.N, m = blockIdx.x;
-  float* sL = sh;                                // [N]
+  auto* keys = reinterpret_cast<unsigned long long*>(sh);  // [N]
+  float* sL = sh + 2 * N;                        // [N]
   float* sP = sL + N;                            // [N]
   float* red = sP + N;                           // [36]
-  int* rank = reinterpret_cast<int*>(red + 36);  // [N]
   for (int i = threadIdx.x; i < N; i += blockDim.x) {
     sL[i] = Lbuf[static_cast<size_t>(m) * N + i];
     sP[i] = Pbuf[static_cast<size_t>(m) * N + i];
   }
   __syncthreads();
-  risk_stage(m, S[m], sL, sP, rank, red, S, rho, St);
+  risk_stage(m, S[m], sL, sP, keys, red, S, rho, St);
 }
 
 // Lines 22-23, pass 1: per-block minimum of S~.
