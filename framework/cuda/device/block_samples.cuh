@@ -54,10 +54,11 @@ struct BlockSamples {
     for (int i = threadIdx.x; i < n; i += blockDim.x)
       keys[i] = (static_cast<unsigned long long>(orderable(values[i])) << 32) | static_cast<unsigned>(i);
     __syncthreads();
-    int P = 1;
-    while (P < n) P <<= 1;
-    // Keys at n .. P - 1 are +infinity and never move: a comparator (i, l), i < l, with l >= n
-    // leaves key i in place.
+    int log_p = 0;
+    while ((1 << log_p) < n) ++log_p;
+    const int pairs = (1 << log_p) >> 1;
+    // Keys at n .. 2^log_p - 1 are +infinity and never move: a comparator (i, l), i < l, with
+    // l >= n leaves key i in place. Every stride is a power of two: shifts and masks only.
     auto order = [&](int i, int l) {
       if (l >= n) return;
       const unsigned long long a = keys[i], b = keys[l];
@@ -66,19 +67,22 @@ struct BlockSamples {
         keys[l] = a;
       }
     };
-    for (int size = 2; size <= P; size <<= 1) {
-      const int half = size >> 1;
-      for (int t = threadIdx.x; t < P / 2; t += blockDim.x) {  // merge two sorted runs: mirror
-        const int base = (t / half) * size, off = t % half;
-        order(base + off, base + size - 1 - off);
-      }
-      __syncthreads();
-      for (int j = half >> 1; j >= 1; j >>= 1) {  // then half-cleaners
-        for (int t = threadIdx.x; t < P / 2; t += blockDim.x) {
-          const int i = 2 * j * (t / j) + t % j;
-          order(i, i + j);
+    // Stage lj of merge level lh: lj = lh the mirror comparators (key i of a run of 2^(lh + 1)
+    // against its mirror image), then half-cleaners of stride 2^lj. A stage of level <= 5
+    // stays inside 64 keys that one warp alone owns (keys [64 w, 64 w + 64) for the threads
+    // [32 w, 32 w + 32) of each blockDim pass): between two such stages the warp need not wait
+    // for the block.
+    for (int lh = 0; lh < log_p; ++lh) {
+      for (int lj = lh; lj >= 0; --lj) {
+        for (int t = threadIdx.x; t < pairs; t += blockDim.x) {
+          const int i = ((t >> lj) << (lj + 1)) | (t & ((1 << lj) - 1));
+          order(i, lj == lh ? (i | ((2 << lh) - 1)) - (t & ((1 << lh) - 1)) : i + (1 << lj));
         }
-        __syncthreads();
+        const int next = lj > 0 ? lj - 1 : lh + 1;
+        if (lj <= 5 && next <= 5 && next < log_p)
+          __syncwarp();
+        else
+          __syncthreads();
       }
     }
     sorted = true;
