@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "cuda_test_configs.hpp"
@@ -164,4 +165,46 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     CHECK(differ <= M / 20);
     CHECK(dctl <= 1e-3f);
   }
+}
+
+// The risk stage's in-block sort (block_samples.cuh) at sizes that exercise its edges: N = 1,
+// sizes just off a power of two (virtual padding), N larger than the block (a thread owns
+// several comparators per stage), under both RA-MPPI layouts. VaR reads one order statistic,
+// CVaR sums a tail: each is checked per sample against the CPU backend's nth_element.
+TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layouts") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  const char* before = std::getenv("RAMPPI_CUDA_RISK_LAYOUT");
+  const std::string saved = before ? before : "";
+  for (const char* layout : {"block", "split"}) {
+    setenv("RAMPPI_CUDA_RISK_LAYOUT", layout, 1);
+    for (int N : {1, 2, 31, 65, 129, 300, 1100}) {
+      for (const char* risk : {"plugin = \"var\"\nalpha = 0.9", "plugin = \"cvar\"\nalpha = 0.7"}) {
+        std::string text = ramppi::test::di_config(risk, "plugin = \"gaussian\"\nstd = [1.0]");
+        text.replace(text.find("rollouts = 64"), 13, fmt::format("rollouts = {}", N));
+        text.replace(text.find("samples = 256"), 13, "samples = 48");
+        auto a = ramppi::parse_controller_config(text, "sort");
+        auto b = ramppi::parse_controller_config(text, "sort");
+        b.settings.backend = "cuda";
+        ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
+        const std::vector<float> x = {0, 0, 0, 0};
+        cpu.compute(x);
+        gpu.compute(x);
+        float drho = 0;
+        for (size_t m = 0; m < cpu.diagnostics().risk.size(); ++m)
+          drho = std::max(drho, rel(cpu.diagnostics().risk[m], gpu.diagnostics().risk[m]));
+        CAPTURE(layout);
+        CAPTURE(N);
+        CAPTURE(risk);
+        CHECK(drho <= 1e-3f);
+      }
+    }
+  }
+  if (before)
+    setenv("RAMPPI_CUDA_RISK_LAYOUT", saved.c_str(), 1);
+  else
+    unsetenv("RAMPPI_CUDA_RISK_LAYOUT");
 }
