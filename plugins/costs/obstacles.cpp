@@ -19,8 +19,8 @@ struct ObstacleIndicatorCost {
     const float* o = ctx.world.obstacles;
     float hits = 0.f;
     for (int i = 0; i < ctx.world.n_obstacles; ++i) {
-      const float dx = px - o[3 * i], dy = py - o[3 * i + 1];
-      const float r = o[3 * i + 2] + p.margin;
+      const float dx = px - ramppi::read_only(o + 3 * i), dy = py - ramppi::read_only(o + 3 * i + 1);
+      const float r = ramppi::read_only(o + 3 * i + 2) + p.margin;
       if (r > 0.f && dx * dx + dy * dy < r * r) {
         if (p.combine == 0) return 1.f;
         hits += 1.f;

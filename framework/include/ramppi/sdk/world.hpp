@@ -51,12 +51,14 @@ RAMPPI_HD inline TrackPoint track_query(const TrackView& t, float x, float y) {
   const float* c11 = c01 + 3;
   const float w00 = (1.f - fx) * (1.f - fy), w10 = fx * (1.f - fy);
   const float w01 = (1.f - fx) * fy, w11 = fx * fy;
-  const float e = w00 * c00[0] + w10 * c10[0] + w01 * c01[0] + w11 * c11[0];
-  const float h = w00 * c00[2] + w10 * c10[2] + w01 * c01[2] + w11 * c11[2];
+  const float e = w00 * read_only(c00) + w10 * read_only(c10) + w01 * read_only(c01) +
+                  w11 * read_only(c11);
+  const float h = w00 * read_only(c00 + 2) + w10 * read_only(c10 + 2) + w01 * read_only(c01 + 2) +
+                  w11 * read_only(c11 + 2);
   // Unwrap progress relative to the first corner so the seam does not smear.
-  const float s0 = c00[1];
+  const float s0 = read_only(c00 + 1);
   const float half = 0.5f * t.length;
-  float ds10 = c10[1] - s0, ds01 = c01[1] - s0, ds11 = c11[1] - s0;
+  float ds10 = read_only(c10 + 1) - s0, ds01 = read_only(c01 + 1) - s0, ds11 = read_only(c11 + 1) - s0;
   ds10 += (ds10 > half) ? -t.length : ((ds10 < -half) ? t.length : 0.f);
   ds01 += (ds01 > half) ? -t.length : ((ds01 < -half) ? t.length : 0.f);
   ds11 += (ds11 > half) ? -t.length : ((ds11 < -half) ? t.length : 0.f);

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# A short device call (docs/benchmarks.md): the CUDA tests and compute-sanitizer under both
+# RA-MPPI layouts, the target rows of the benchmark (fast math and precise), per-kernel
+# times, A/B rows for the read-only loads, then (optional) one closed-loop study at the
+# paper's size through bench/gpu_race.sh. Everything lands in $OUT.
+#   bench/gpu_quick.sh [RACE_SECONDS STUDY NAME [ramppi study args...]]
+set -u
+source "$(dirname "$0")/device_env.sh"
+nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
+{
+for l in split block; do
+  RAMPPI_CUDA_RISK_LAYOUT=$l ./build/tests/test_cuda > "$OUTDIR/test_cuda_$l.txt" 2>&1
+  echo "test_cuda ($l layout) rc=$? $(grep 'test cases' "$OUTDIR/test_cuda_$l.txt")"
+done
+grep -h -B3 -A12 "ERROR" "$OUTDIR"/test_cuda_*.txt | head -40
+bench() {  # label, args...
+  local label=$1; shift
+  printf '%-36s ' "$label"; $b bench "$@" --iterations 1000 --warmup 50 | grep -E "iteration ms" | sed 's/  iteration ms: //'
+}
+bench "RA 1024x300 fast" /tmp/fast.toml
+bench "RA 1024x100 fast" /tmp/fast.toml --rollouts 100
+bench "RA 1024x500 fast" /tmp/fast.toml --rollouts 500
+bench "RA 1024x300 precise" $cfg
+bench "MPPI 307200 fast" /tmp/fast.toml --rollouts 0 --samples 307200
+bench "MPPI unicycle 2048 K100" configs/bench/mppi_unicycle.toml
+RAMPPI_CUDA_JIT_FLAGS=-DRAMPPI_NO_LDG bench "RA 1024x300 fast, no read-only loads" /tmp/fast.toml
+RAMPPI_CUDA_RISK_LAYOUT=block bench "RA 1024x300 fast, block" /tmp/fast.toml
+RAMPPI_CUDA_RISK_LAYOUT=split bench "RA 1024x100 fast, split" /tmp/fast.toml --rollouts 100
+bench "RA 1024x300 fast (again)" /tmp/fast.toml
+for n in 300 100 500; do
+  RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
+done
+$b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "cuda on"
+for l in split block; do
+  for tool in memcheck racecheck; do
+    RAMPPI_CUDA_RISK_LAYOUT=$l timeout 120 compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg \
+      --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_${tool}_$l.txt" 2>&1
+    echo "compute-sanitizer $tool ($l layout) rc=$?: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_${tool}_$l.txt" | tail -1)"
+  done
+done
+} 2>&1 | tee "$OUTDIR/quick.txt"
+if [ $# -ge 3 ]; then bash "$(dirname "$0")/gpu_race.sh" "$@"; fi
