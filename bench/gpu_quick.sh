@@ -3,7 +3,8 @@
 # RA-MPPI layouts, the target rows of the benchmark (fast math and precise), per-kernel
 # times, A/B rows for the read-only loads, then (optional) one closed-loop study at the
 # paper's size through bench/gpu_race.sh. Everything lands in $OUT.
-#   bench/gpu_quick.sh [RACE_SECONDS STUDY NAME [ramppi study args...]]
+# BASELINE=build-vN (an earlier commit's build, carried too) adds its rows on the same machine.
+#   [BASELINE=build-vN] bench/gpu_quick.sh [RACE_SECONDS STUDY NAME [ramppi study args...]]
 set -u
 source "$(dirname "$0")/device_env.sh"
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
@@ -23,7 +24,13 @@ bench "RA 1024x500 fast" /tmp/fast.toml --rollouts 500
 bench "RA 1024x300 precise" $cfg
 bench "MPPI 307200 fast" /tmp/fast.toml --rollouts 0 --samples 307200
 bench "MPPI unicycle 2048 K100" configs/bench/mppi_unicycle.toml
-RAMPPI_CUDA_JIT_FLAGS=-DRAMPPI_NO_LDG bench "RA 1024x300 fast, no read-only loads" /tmp/fast.toml
+if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then  # an earlier build, same machine
+  b=./$BASELINE/ramppi
+  bench "$BASELINE RA 1024x300 fast" /tmp/fast.toml
+  bench "$BASELINE RA 1024x500 fast" /tmp/fast.toml --rollouts 500
+  bench "$BASELINE RA 1024x300 precise" $cfg
+  b=./build/ramppi
+fi
 RAMPPI_CUDA_RISK_LAYOUT=block bench "RA 1024x300 fast, block" /tmp/fast.toml
 RAMPPI_CUDA_RISK_LAYOUT=split bench "RA 1024x100 fast, split" /tmp/fast.toml --rollouts 100
 bench "RA 1024x300 fast (again)" /tmp/fast.toml
