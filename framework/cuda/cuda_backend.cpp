@@ -140,26 +140,30 @@ class CudaBackend final : public Backend {
                                                      : presample_ ? "ramppi_mppi_presampled_kernel"
                                                                   : "ramppi_mppi_kernel"));
     if (presample_) RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
-    // RA-MPPI layout: "block" (one block per sample) or "split" (a flat grid of rollouts; the
-    // block completing a sample runs its risk stage). Measured on an H100 (docs/benchmarks.md,
-    // versions 4 and 5): block is faster at N = 100, split at N = 300 and 500, so split from
-    // N = 256 on. RAMPPI_CUDA_RISK_LAYOUT=block|split forces one.
+    // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
+    // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
+    // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
+    // so split from N = 256 on. RAMPPI_CUDA_RISK_LAYOUT=block|split forces one.
     split_ = N >= 256;
     if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
     if (split_) {
       RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
-      // A block of 128 rollout threads spans at most this many samples; it holds their controls
-      // and one sample's risk stage (sort keys, L, peaks) in shared memory.
+      // A block of 128 rollout threads spans at most this many samples, whose controls it
+      // holds in shared memory.
       const long long span = std::min<long long>(M, 1 + (127 + N) / (N + 1));
-      roll_smem_ = static_cast<size_t>(4 * N + 36 + span * (K * nu + 1)) * 4;
+      roll_smem_ = static_cast<size_t>(span) * K * nu * 4;
       if (roll_smem_ > static_cast<size_t>(smem_optin))
         throw BackendError(fmt::format(
-            "the split layout needs {} KB of shared memory per block (rollouts = {}, the controls "
-            "of {} samples over horizon {}), the device offers {} KB: use "
-            "RAMPPI_CUDA_RISK_LAYOUT=block or fewer rollouts", roll_smem_ / 1024, N, span, K,
-            smem_optin / 1024));
+            "the split layout needs {} KB of shared memory per block for the controls of {} "
+            "samples (horizon {}), the device offers {} KB: use RAMPPI_CUDA_RISK_LAYOUT=block or "
+            "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
       if (roll_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
+      RAMPPI_CU(d.cuModuleGetFunction(&k_risk_stage_, module_, "ramppi_risk_stage_kernel"));
+      stage_threads_ = std::min(512, (N + 31) / 32 * 32);
+      stage_smem_ = static_cast<size_t>(4 * N + 36) * 4;
+      if (stage_smem_ > 48 * 1024)
+        RAMPPI_CU(d.cuFuncSetAttribute(k_risk_stage_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(stage_smem_)));
     }
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
@@ -200,9 +204,6 @@ class CudaBackend final : public Backend {
     if (split_) {
       d_L_ = DeviceBuffer(static_cast<size_t>(M) * N * 4);
       d_P_ = DeviceBuffer(static_cast<size_t>(M) * N * 4);
-      d_done_ = DeviceBuffer(M * 4ull);  // rollouts counted per sample, reset by the risk stage
-      const std::vector<int> zero(M, 0);
-      RAMPPI_CU(d.cuMemcpyHtoD(d_done_.get(), zero.data(), M * 4ull));
     }
     d_S_ = DeviceBuffer(M * 4ull);
     d_rho_ = DeviceBuffer(M * 4ull);
@@ -231,8 +232,11 @@ class CudaBackend final : public Backend {
     if (h_in_) d.cuMemFreeHost(h_in_);
     if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
     if (profile_ && profiled_ > 0)
-      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}, min {:.4f}, "
+      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}{}, min {:.4f}, "
                  "weights {:.4f}, finalize {:.4f}\n", profiled_, prof_ms_[0] / profiled_,
+                 split_ ? fmt::format(" (rollouts {:.4f}, risk stage {:.4f})", prof_ms_[4] / profiled_,
+                                      (prof_ms_[0] - prof_ms_[4]) / profiled_)
+                        : std::string(),
                  prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
     // The module stays loaded with the primary context until process exit (anchors.md).
@@ -241,8 +245,8 @@ class CudaBackend final : public Backend {
   std::string name() const override { return "cuda"; }
   std::string info() const override {
     const std::string shape =
-        split_ ? fmt::format("split layout: rollouts and risk stage {} blocks x 128 threads",
-                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128)
+        split_ ? fmt::format("split layout: rollouts {} blocks x 128 threads, risk stage {} blocks x {} threads",
+                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M, stage_threads_)
         : set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
                    : fmt::format("{} kernel {} blocks x 128 threads",
                                  presample_ ? "noise kernel + presampled rollout" : "rollout",
@@ -270,6 +274,10 @@ class CudaBackend final : public Backend {
       for (int i = 0; i < 4; ++i) {
         RAMPPI_CU(d.cuEventElapsedTime(&ms, events_[i], events_[i + 1]));
         prof_ms_[i] += ms;
+      }
+      if (split_) {
+        RAMPPI_CU(d.cuEventElapsedTime(&ms, events_[0], events_[5]));
+        prof_ms_[4] += ms;
       }
       ++profiled_;
     } else {
@@ -322,11 +330,15 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(d.cuMemcpyHtoDAsync(in, h_in_, sizeof(IterationInput), stream_));
     if (events) RAMPPI_CU(d.cuEventRecord(events_[0], stream_));
     if (split_) {
-      CUdeviceptr Lb = d_L_.get(), Pb = d_P_.get(), done = d_done_.get();
-      void* roll_args[] = {&in, &V, &U, &S, &Lb, &Pb, &done, &rho, &St};
+      CUdeviceptr Lb = d_L_.get(), Pb = d_P_.get();
+      void* roll_args[] = {&in, &V, &U, &S, &Lb, &Pb};
       const long long threads = static_cast<long long>(set_.M) * (set_.N + 1);
       RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1,
                                  static_cast<unsigned>(roll_smem_), stream_, roll_args, nullptr));
+      if (events) RAMPPI_CU(d.cuEventRecord(events_[5], stream_));
+      void* stage_args[] = {&Lb, &Pb, &S, &rho, &St};
+      RAMPPI_CU(d.cuLaunchKernel(k_risk_stage_, set_.M, 1, 1, stage_threads_, 1, 1, static_cast<unsigned>(stage_smem_),
+                                 stream_, stage_args, nullptr));
     } else if (set_.N > 0) {
       void* args[] = {&in, &V, &U, &S, &rho, &St};
       RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
@@ -373,18 +385,19 @@ class CudaBackend final : public Backend {
   CUfunction k_main_ = nullptr, k_noise_ = nullptr, k_min_ = nullptr, k_weights_ = nullptr,
              k_final_ = nullptr;
   bool presample_ = false, split_ = false;
-  CUfunction k_rollouts_ = nullptr;
-  size_t roll_smem_ = 0;
+  CUfunction k_rollouts_ = nullptr, k_risk_stage_ = nullptr;
+  int stage_threads_ = 32;
+  size_t stage_smem_ = 0, roll_smem_ = 0;
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
-  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_L_, d_P_, d_done_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
+  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_L_, d_P_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
       d_pw_, d_pwu_, d_out_;
   IterationInput* h_in_ = nullptr;
   CUgraphExec graph_exec_ = nullptr;
   bool profile_ = false;
-  CUevent events_[5] = {};
-  double prof_ms_[4] = {0, 0, 0, 0};  // main, min, weights, finalize
+  CUevent events_[6] = {};
+  double prof_ms_[5] = {0, 0, 0, 0, 0};  // main, min, weights, finalize; rollouts (split)
   int profiled_ = 0;
   float* h_out_ = nullptr;
   std::string device_name_;

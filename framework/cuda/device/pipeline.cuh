@@ -256,105 +256,61 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   risk_stage(m, red[35], sL, sP, keys, red, S, rho, St);
 }
 
-// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): the rollouts are a flat grid of
-// M (N + 1) threads, thread t = m (N + 1) + n (n = N the nominal one), with no barrier inside
-// the rollouts and no idle lanes. A block of 128 threads holds the rollouts of at most
-// ceil(127 / (N + 1)) + 1 samples:
-//  - it first draws their controls (lines 4-9) into shared memory, as the block layout does;
-//    the block that holds sample m's nominal rollout writes them to U;
-//  - each thread writes its rollout's L and peak to Lbuf, Pbuf ([M][N]) or, nominal, S;
-//  - the block that completes sample m (the last of its blocks to count its rollouts into
-//    done[m]) reads the N costs back and runs the risk stage (lines 19-21) for it, while
-//    other blocks still roll out: no second kernel, and its work fills the grid's last wave.
-namespace ramppi {
-// Which rollouts (threads t0 .. t_end - 1) and samples (m0 .. m0 + count - 1) block b holds.
-struct RolloutBlock {
-  long long t0, t_end;
-  int m0, count;
-  __device__ explicit RolloutBlock(int b) {
-    const long long total = static_cast<long long>(RS.M) * (RS.N + 1);
-    t0 = static_cast<long long>(b) * blockDim.x;
-    t_end = min(total, t0 + blockDim.x);
-    m0 = static_cast<int>(t0 / (RS.N + 1));
-    count = static_cast<int>((t_end - 1) / (RS.N + 1)) - m0 + 1;
-  }
-};
-}  // namespace ramppi
-
-namespace ramppi {
-// The end of ramppi_rollouts_kernel: counts this block's rollouts into done[m] and, for each
-// sample whose last rollouts it holds, reads the N costs back and runs the risk stage. Not
-// inlined: its registers are then not added to the rollout loop's.
-__device__ __noinline__ void complete_samples(float* sh, const float* __restrict__ Lbuf,
-                                              const float* __restrict__ Pbuf, int* __restrict__ done,
-                                              float* __restrict__ S, float* __restrict__ rho,
-                                              float* __restrict__ St) {
-  const int N = RS.N, KU = RS.K * RAMPPI_NU;
-  const RolloutBlock b(blockIdx.x);
-  auto* keys = reinterpret_cast<unsigned long long*>(sh);
-  float* sL = sh + 2 * N;
-  float* sP = sL + N;
-  float* red = sP + N;
-  int* last = reinterpret_cast<int*>(red + 36 + b.count * KU);  // [count]: this block completes it
-  if (threadIdx.x < b.count) {
-    const int m = b.m0 + threadIdx.x;
-    const long long first = max(b.t0, static_cast<long long>(m) * (N + 1));
-    const long long end = min(b.t_end, static_cast<long long>(m + 1) * (N + 1));
-    const int mine = static_cast<int>(end - first);
-    last[threadIdx.x] = atomicAdd(done + m, mine) + mine == N + 1;
-  }
-  __syncthreads();
-  for (int s = 0; s < b.count; ++s) {
-    if (!last[s]) continue;  // the same for the whole block
-    const int m = b.m0 + s;
-    for (int i = threadIdx.x; i < N; i += blockDim.x) {  // through L2: written by other blocks
-      sL[i] = __ldcg(Lbuf + static_cast<size_t>(m) * N + i);
-      sP[i] = __ldcg(Pbuf + static_cast<size_t>(m) * N + i);
-    }
-    if (threadIdx.x == 0) done[m] = 0;  // ready for the next iteration
-    __syncthreads();
-    risk_stage(m, __ldcg(S + m), sL, sP, keys, red, S, rho, St);
-    __syncthreads();  // the next sample reuses the buffers
-  }
-}
-}  // namespace ramppi
-
+// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): two kernels instead of one, so the
+// rollouts are a flat grid of M (N + 1) threads with no barrier inside the rollouts and no
+// idle lanes.
+// 1. every rollout, thread t = m (N + 1) + n (n = N the nominal one), into S and L, P [M][N].
+// A block first draws the controls of the samples its threads roll out (at most two for
+// N + 1 >= blockDim) into shared memory, as the block layout does; the block that holds
+// sample m's nominal rollout writes them to U.
 extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
     const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
     float* __restrict__ U, float* __restrict__ S, float* __restrict__ Lbuf,
-    float* __restrict__ Pbuf, int* __restrict__ done, float* __restrict__ rho,
-    float* __restrict__ St) {
+    float* __restrict__ Pbuf) {
+  using namespace ramppi;
+  extern __shared__ float su[];  // [samples of this block][K * NU]
+  const int N = RS.N, KU = RS.K * RAMPPI_NU;
+  const long long total = static_cast<long long>(RS.M) * (N + 1);
+  const long long t0 = static_cast<long long>(blockIdx.x) * blockDim.x;
+  const long long t_end = min(total, t0 + blockDim.x);
+  const int m0 = static_cast<int>(t0 / (N + 1));
+  const int count = static_cast<int>((t_end - 1) / (N + 1)) - m0 + 1;
+  draw_controls(m0, count, in->iteration, V, su);
+  for (int s = 0; s < count; ++s) {
+    const long long nominal = static_cast<long long>(m0 + s) * (N + 1) + N;
+    if (nominal >= t0 && nominal < t_end)
+      for (int i = threadIdx.x; i < KU; i += blockDim.x) U[i * RS.M + m0 + s] = su[s * KU + i];
+  }
+  const long long t = t0 + threadIdx.x;
+  if (t >= total) return;
+  const int m = static_cast<int>(t / (N + 1)), n = static_cast<int>(t % (N + 1));
+  float L, peak;
+  rollout(in->ctx, V, SharedControls{su + (m - m0) * KU}, m, n, n == N, in->iteration, L, peak);
+  if (n == N) {
+    S[m] = L;
+  } else {
+    Lbuf[static_cast<size_t>(m) * N + n] = L;
+    Pbuf[static_cast<size_t>(m) * N + n] = peak;
+  }
+}
+
+// 2. the risk stage, one block per sample.
+extern "C" __global__ void __launch_bounds__(512) ramppi_risk_stage_kernel(
+    const float* __restrict__ Lbuf, const float* __restrict__ Pbuf, float* __restrict__ S,
+    float* __restrict__ rho, float* __restrict__ St) {
   using namespace ramppi;
   extern __shared__ float sh[];
-  const int N = RS.N, KU = RS.K * RAMPPI_NU;
-  // Shared: sort keys [N] (8 B, first), L [N], peaks [N], red [36] (complete_samples), then
-  // the controls [count][K * NU] and the flags [count].
-  float* su = sh + 4 * N + 36;
-  {
-    const RolloutBlock b(blockIdx.x);
-    draw_controls(b.m0, b.count, in->iteration, V, su);
-    for (int s = 0; s < b.count; ++s) {
-      const long long nominal = static_cast<long long>(b.m0 + s) * (N + 1) + N;
-      if (nominal >= b.t0 && nominal < b.t_end)
-        for (int i = threadIdx.x; i < KU; i += blockDim.x) U[i * RS.M + b.m0 + s] = su[s * KU + i];
-    }
+  const int N = RS.N, m = blockIdx.x;
+  auto* keys = reinterpret_cast<unsigned long long*>(sh);  // [N]
+  float* sL = sh + 2 * N;                        // [N]
+  float* sP = sL + N;                            // [N]
+  float* red = sP + N;                           // [36]
+  for (int i = threadIdx.x; i < N; i += blockDim.x) {
+    sL[i] = Lbuf[static_cast<size_t>(m) * N + i];
+    sP[i] = Pbuf[static_cast<size_t>(m) * N + i];
   }
-  const long long t = static_cast<long long>(blockIdx.x) * blockDim.x + threadIdx.x;
-  if (t < static_cast<long long>(RS.M) * (N + 1)) {
-    const int m = static_cast<int>(t / (N + 1)), n = static_cast<int>(t % (N + 1));
-    const int m_first = static_cast<int>(static_cast<long long>(blockIdx.x) * blockDim.x / (N + 1));
-    float L, peak;
-    rollout(in->ctx, V, SharedControls{su + (m - m_first) * KU}, m, n, n == N, in->iteration, L, peak);
-    if (n == N) {
-      S[m] = L;
-    } else {
-      Lbuf[static_cast<size_t>(m) * N + n] = L;
-      Pbuf[static_cast<size_t>(m) * N + n] = peak;
-    }
-  }
-  __threadfence();  // this block's L, P, S reach every block before its count does
   __syncthreads();
-  complete_samples(sh, Lbuf, Pbuf, done, S, rho, St);
+  risk_stage(m, S[m], sL, sP, keys, red, S, rho, St);
 }
 
 // Lines 22-23, pass 1: per-block minimum of S~.
