@@ -160,7 +160,12 @@ class CudaBackend final : public Backend {
       if (roll_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
       RAMPPI_CU(d.cuModuleGetFunction(&k_risk_stage_, module_, "ramppi_risk_stage_kernel"));
-      stage_threads_ = std::min(512, (N + 31) / 32 * 32);
+      // One thread per comparator of the sort (half the keys rounded up to a power of two):
+      // at N = 300, 256 threads, so 8 blocks fit an SM and the M = 1024 blocks run in one wave
+      // on an H100 (320 threads, one per key, made 1.3 waves).
+      int pairs = 1;
+      while (2 * pairs < N) pairs *= 2;
+      stage_threads_ = std::min(512, std::max(32, pairs));
       stage_smem_ = static_cast<size_t>(4 * N + 36) * 4;
       if (stage_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_risk_stage_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(stage_smem_)));
