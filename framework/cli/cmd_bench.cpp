@@ -18,6 +18,7 @@ int cmd_bench(const BenchOptions& o) {
       throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
     cc.settings.backend = o.backend;
   }
+  if (o.fast_math) cc.settings.cuda_fast_math = true;
   if (o.samples > 0) cc.settings.samples = o.samples;
   if (o.rollouts >= 0) {
     cc.settings.rollouts = o.rollouts;

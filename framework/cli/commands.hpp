@@ -18,6 +18,7 @@ struct BenchOptions {
   std::string config, backend, json;
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
+  bool fast_math = false;
 };
 int cmd_bench(const BenchOptions& o);
 struct StudyCliOptions {

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(CLI::NonNegativeNumber);
   bench->add_option("--samples", bo.samples, "Override controller.samples (M)");
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
+  bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda_fast_math = true (the CUDA backend's fast maths)");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
 
   StudyCliOptions so;
