@@ -14,10 +14,6 @@ for l in split block; do
   echo "test_cuda ($l layout) rc=$? $(grep 'test cases' "$OUTDIR/test_cuda_$l.txt")"
 done
 grep -h -B3 -A12 "ERROR" "$OUTDIR"/test_cuda_*.txt | head -40
-bench() {  # label, args...
-  local label=$1; shift
-  printf '%-36s ' "$label"; $b bench "$@" --iterations 1000 --warmup 50 | grep -E "iteration ms" | sed 's/  iteration ms: //'
-}
 bench "RA 1024x300 fast" /tmp/fast.toml
 bench "RA 1024x100 fast" /tmp/fast.toml --rollouts 100
 bench "RA 1024x500 fast" /tmp/fast.toml --rollouts 500
@@ -38,12 +34,6 @@ for n in 300 100 500; do
   RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
 done
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "cuda on"
-for l in split block; do
-  for tool in memcheck racecheck; do
-    RAMPPI_CUDA_RISK_LAYOUT=$l timeout 120 compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg \
-      --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_${tool}_$l.txt" 2>&1
-    echo "compute-sanitizer $tool ($l layout) rc=$?: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_${tool}_$l.txt" | tail -1)"
-  done
-done
+sanitize 120
 } 2>&1 | tee "$OUTDIR/quick.txt"
 if [ $# -ge 3 ]; then bash "$(dirname "$0")/gpu_race.sh" "$@"; fi

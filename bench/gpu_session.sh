@@ -18,10 +18,6 @@ for layout in block split; do
 done
 grep -h -B3 -A14 "ERROR" "$OUTDIR"/test_cuda*.txt | head -50
 grep -h "test cases" "$OUTDIR"/test_cuda*.txt
-bench() {  # label, args...
-  local label=$1; shift
-  printf '%-34s ' "$label"; $b bench "$@" --iterations ${ITERS:-1000} --warmup 50 | grep -E "iteration ms" | sed 's/  iteration ms: //'
-}
 echo "== benchmark (median over 1000 iterations after 50, end to end)"
 bench "RA 1024x300" $cfg
 bench "RA 1024x100" $cfg --rollouts 100
@@ -71,11 +67,5 @@ if [[ " $* " != *" --no-ncu "* ]] && command -v ncu >/dev/null; then
   grep -E "Duration|Registers Per|Achieved Occupancy|Theoretical Occupancy|Compute \(SM\) Throughput|Memory Throughput|L1/TEX Hit|L2 Hit|Issue Slots Busy|Warp Cycles Per Issued|Executed Ipc A|No Eligible|Stall" "$OUTDIR/ncu.txt" | head -30
 fi
 if [[ " $* " != *" --no-sanitizer "* ]] && command -v compute-sanitizer >/dev/null; then
-  for layout in split block; do
-    for tool in memcheck racecheck; do
-      RAMPPI_CUDA_RISK_LAYOUT=$layout timeout 150 compute-sanitizer --tool $tool --print-limit 20 $b bench $cfg \
-        --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_${tool}_$layout.txt" 2>&1
-      echo "compute-sanitizer $tool ($layout layout) rc=$?: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_${tool}_$layout.txt" | tail -1)"
-    done
-  done
+  sanitize 150
 fi
