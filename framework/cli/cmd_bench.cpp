@@ -11,6 +11,31 @@
 
 namespace ramppi::cli {
 
+namespace {
+
+// The last iteration's risk filter, as a study reads it: how many samples the bound penalised,
+// how rho is spread, how many samples the weights effectively average (1 / sum w^2).
+void print_filter(Controller& c) {
+  const Diagnostics& d = c.diagnostics();
+  const int M = static_cast<int>(d.risk.size());
+  if (M == 0) return;
+  std::vector<float> rho = d.risk;
+  std::sort(rho.begin(), rho.end());
+  auto q = [&](double f) { return rho[std::min(rho.size() - 1, static_cast<size_t>(f * (rho.size() - 1) + 0.5))]; };
+  double w2 = 0;
+  for (float w : d.weights) w2 += static_cast<double>(w) * w;
+  const auto& r = c.config().risk;
+  if (r.enabled)
+    fmt::print("  risk filter: {} of {} samples penalised ({:.1f} %, rho > C_u = {}); rho min {:.4g}, "
+               "median {:.4g}, p90 {:.4g}, max {:.4g}; ",
+               d.penalised, M, 100.0 * d.penalised / M, r.bound, rho.front(), q(0.5), q(0.9), rho.back());
+  else
+    fmt::print("  no risk stage; ");
+  fmt::print("effective sample size {:.1f} of {}\n", w2 > 0 ? 1.0 / w2 : 0.0, M);
+}
+
+}  // namespace
+
 int cmd_bench(const BenchOptions& o) {
   ControllerConfig cc = load_controller_config(o.config);
   if (!o.backend.empty()) {
@@ -29,7 +54,10 @@ int cmd_bench(const BenchOptions& o) {
   Controller c(std::move(cc));
   const double setup_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_build).count();
-  std::vector<float> x = sc.plant.initial_state;
+  std::vector<float> x = o.state.empty() ? sc.plant.initial_state : o.state;
+  if (x.size() != static_cast<size_t>(c.state_dim()))
+    throw ConfigError(fmt::format("--state: {} values given, the dynamics '{}' has {} states",
+                                  x.size(), c.config().dynamics.descriptor().name, c.state_dim()));
   std::vector<double> ms;
   for (int i = 0; i < o.warmup + o.iterations; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -47,6 +75,7 @@ int cmd_bench(const BenchOptions& o) {
   fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
              q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
+  if (o.diagnostics) print_filter(c);
   if (!o.json.empty())
     std::ofstream(o.json) << fmt::format(
         "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "

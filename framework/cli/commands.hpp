@@ -18,7 +18,8 @@ struct BenchOptions {
   std::string config, backend, json;
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
-  bool fast_math = false;
+  bool fast_math = false, diagnostics = false;
+  std::vector<float> state;
 };
 int cmd_bench(const BenchOptions& o);
 struct StudyCliOptions {

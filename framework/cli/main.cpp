@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
   bench->add_option("--samples", bo.samples, "Override controller.samples (M)");
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
   bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda_fast_math = true (the CUDA backend's fast maths)");
+  bench->add_option("--state", bo.state, "Run every iteration from this state (default: plant.initial_state)")
+      ->delimiter(',');
+  bench->add_flag("--diagnostics", bo.diagnostics,
+                  "Also print the last iteration's risk filter: samples penalised, rho quantiles, "
+                  "effective sample size of the weights");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
 
   StudyCliOptions so;
