@@ -300,3 +300,32 @@ TEST_CASE("every shipped study (configs/studies/) and its points' configs are va
   CHECK(studies >= 6);
   fs::remove_all(d);
 }
+
+TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wrong --state is an error") {
+  const fs::path d = scratch("bench");
+  auto write = [&](const std::string& name, const std::string& bound) {
+    std::string text = oval_config();
+    text.replace(text.find("bound = 0.5"), 11, "bound = " + bound);
+    std::ofstream(d / name) << text;
+    return (d / name).string();
+  };
+  auto bench = [&](const std::string& cfg, const std::string& args) {
+    return sh(fmt::format("{} bench {} --backend cpu --iterations 2 --warmup 1 {}", RAMPPI_CLI, cfg, args));
+  };
+  // A bound below every CVaR of non-negative costs penalises all 48 samples; one above none.
+  const Result all = bench(write("all.toml", "-1.0"), "--state 1.5,0.0,1.5708 --diagnostics --fast-math");
+  REQUIRE(all.code == 0);
+  CHECK(all.out.find("risk filter: 48 of 48 samples penalised") != std::string::npos);
+  CHECK(all.out.find("effective sample size") != std::string::npos);
+  const Result none = bench(write("none.toml", "1e9"), "--diagnostics");
+  REQUIRE(none.code == 0);
+  CHECK(none.out.find("risk filter: 0 of 48 samples penalised") != std::string::npos);
+  const Result mppi = bench(write("mppi.toml", "0.5"), "--rollouts 0 --diagnostics");
+  REQUIRE(mppi.code == 0);
+  CHECK(mppi.out.find("no risk stage") != std::string::npos);
+  const Result bad = bench((d / "mppi.toml").string(), "--state 1,2");
+  CHECK(bad.code != 0);
+  CHECK(bad.out.find("--state: 2 values given") != std::string::npos);
+  CHECK(bad.out.find("3 states") != std::string::npos);
+  fs::remove_all(d);
+}
