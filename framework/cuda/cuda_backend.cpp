@@ -81,9 +81,7 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   }
   for (int i = 0; i < c.state_dim(); ++i)
     p.g[i] = c.disturbance.scale.empty() ? 1.f : c.disturbance.scale[i];
-  p.chunk = 1024;
-  p.blocks = (p.M + p.chunk - 1) / p.chunk;
-  return p;
+  return p;  // chunk and blocks follow the device's SM count: set by the backend
 }
 
 class CudaBackend final : public Backend {

@@ -129,12 +129,6 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_presampled_kernel(
 }
 
 namespace ramppi {
-// The controls of sample m at step k, component j, from shared memory.
-struct SharedControls {
-  const float* s;
-  __device__ float operator()(int k, int j) const { return s[k * RAMPPI_NU + j]; }
-};
-
 // Lines 4-9 for the samples m0 .. m0 + count - 1, by the whole block, into su ([count][K * NU]
 // in shared memory): one thread per (sample, step) draws the raw noise, then one thread per
 // (sample, component) runs the sums of exploration_step along k. Ends with a barrier.
@@ -157,14 +151,14 @@ __device__ __forceinline__ void draw_controls(int m0, int count, unsigned iterat
   __syncthreads();
 }
 
-// One rollout of sample m (lines 10-13 and 14-18): the nominal one (cost q + control cost +
-// terminal) or the disturbed rollout n (risk cost l summed into L, its per-step peak). The
+// One rollout of sample m under its controls u ([K * NU], shared memory), lines 10-13 and
+// 14-18: the nominal one (cost q + control cost + terminal) or the disturbed rollout n (risk
+// cost l summed into L, its per-step peak). The
 // nominal rollout runs through the same loop with w = 0 (for an additive disturbance
 // x+ = f(x, u) + g w that is f(x, u) exactly), so a warp that holds it does not run the
 // dynamics twice: only the cost plugins differ between its threads.
-template <class Controls>
 __device__ __forceinline__ void rollout(const CostContext& c, const float* __restrict__ V,
-                                        const Controls& u, int m, int n, bool nominal,
+                                        const float* u, int m, int n, bool nominal,
                                         unsigned iteration, float& L, float& peak) {
   float x[RAMPPI_NX], xn[RAMPPI_NX], w[RAMPPI_NX];
   for (int i = 0; i < RAMPPI_NX; ++i) x[i] = c.x0[i];
@@ -172,7 +166,7 @@ __device__ __forceinline__ void rollout(const CostContext& c, const float* __res
   peak = -__int_as_float(0x7f800000);
   for (int k = 0; k < RS.K; ++k) {
     float uk[RAMPPI_NU];
-    for (int j = 0; j < RAMPPI_NU; ++j) uk[j] = u(k, j);
+    for (int j = 0; j < RAMPPI_NU; ++j) uk[j] = u[k * RAMPPI_NU + j];
     if (nominal) {
       L += hook_running(c, x, uk, k);
       if (RS.gamma != 0.f) L += control_cost(V + k * RAMPPI_NU, uk);
@@ -241,10 +235,9 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   float* red = sP + N;                 // [34] + S_m
   draw_controls(m, 1, iteration, V, su);
   for (int i = threadIdx.x; i < K * RAMPPI_NU; i += blockDim.x) U[i * RS.M + m] = su[i];
-  const SharedControls u{su};
   for (int n = threadIdx.x; n <= N; n += blockDim.x) {
     float L, peak;
-    rollout(c, V, u, m, n, n == N, iteration, L, peak);
+    rollout(c, V, su, m, n, n == N, iteration, L, peak);
     if (n == N) {
       red[35] = L;
     } else {
@@ -285,7 +278,7 @@ extern "C" __global__ void __launch_bounds__(128) ramppi_rollouts_kernel(
   if (t >= total) return;
   const int m = static_cast<int>(t / (N + 1)), n = static_cast<int>(t % (N + 1));
   float L, peak;
-  rollout(in->ctx, V, SharedControls{su + (m - m0) * KU}, m, n, n == N, in->iteration, L, peak);
+  rollout(in->ctx, V, su + (m - m0) * KU, m, n, n == N, in->iteration, L, peak);
   if (n == N) {
     S[m] = L;
   } else {
