@@ -2,10 +2,27 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <charconv>
 #include <exception>
+#include <string>
 
 #include "commands.hpp"
 #include "ramppi/error.hpp"
+
+// A whole number of at least `lo`, with an error that says so ("--laps: must be a whole number
+// >= 1, got 0"); CLI's own PositiveNumber prints the range of a double.
+static CLI::Validator whole_at_least(long long lo) {
+  return CLI::Validator(
+      [lo](std::string& text) -> std::string {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (ec != std::errc() || ptr != end || v < lo)
+          return fmt::format("must be a whole number >= {}, got {}", lo, text);
+        return {};
+      },
+      fmt::format(">={}", lo));
+}
 
 int main(int argc, char** argv) {
   using namespace ramppi::cli;
@@ -29,15 +46,15 @@ int main(int argc, char** argv) {
   run->add_option("--out", ro.out, "Output folder")->required();
   run->add_option("--backend", ro.backend, "Override controller.backend (cpu, cuda)");
   run->add_option("--duration", ro.duration_s, "Override run.duration_s");
-  run->add_option("--laps", ro.laps, "Override run.laps");
+  run->add_option("--laps", ro.laps, "Override run.laps")->check(whole_at_least(1));
   run->add_flag("--quiet", ro.quiet, "No progress bar");
 
   BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "Time controller iterations: median and spread");
   bench->add_option("config", bo.config, "Controller config (TOML)")->required();
   bench->add_option("--backend", bo.backend, "Override controller.backend (cpu, cuda)");
-  bench->add_option("--iterations", bo.iterations, "Timed iterations")->check(CLI::PositiveNumber);
-  bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(CLI::NonNegativeNumber);
+  bench->add_option("--iterations", bo.iterations, "Timed iterations")->check(whole_at_least(1));
+  bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(whole_at_least(0));
   bench->add_option("--samples", bo.samples, "Override controller.samples (M)");
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
   bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda_fast_math = true (the CUDA backend's fast maths)");
@@ -54,8 +71,8 @@ int main(int argc, char** argv) {
   study->add_option("study", so.file, "Study file (TOML, docs/studies.md)")->required();
   study->add_option("--out", so.out, "Output folder (points already finished there are kept)")->required();
   study->add_option("--workers", so.workers, "Runs at once (default: the study's, else all cores)")
-      ->check(CLI::PositiveNumber);
-  study->add_option("--laps", so.laps, "Override the study's laps")->check(CLI::PositiveNumber);
+      ->check(whole_at_least(1));
+  study->add_option("--laps", so.laps, "Override the study's laps")->check(whole_at_least(1));
   study->add_option("--seeds", so.seeds, "Override the study's seeds")->delimiter(',');
   study->add_option("--set", so.sets, "key=value override for every point (e.g. controller.backend=cuda)");
   study->add_flag("--dry-run", so.dry_run, "List the points and check that each point's config loads; run nothing");

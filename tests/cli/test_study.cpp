@@ -329,3 +329,22 @@ TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wr
   CHECK(bad.out.find("3 states") != std::string::npos);
   fs::remove_all(d);
 }
+
+TEST_CASE("count options: 0, negative or non-numeric laps, iterations, workers are errors that say so") {
+  struct Bad {
+    std::string args, message;
+  };
+  const Bad cases[] = {
+      {"study configs/studies/quick.toml --out /nonexistent --laps 0", "--laps: must be a whole number >= 1, got 0"},
+      {"study configs/studies/quick.toml --out /nonexistent --workers 1.5", "--workers: must be a whole number >= 1, got 1.5"},
+      {"run configs/ra_mppi_race.toml --out /nonexistent --laps -2", "--laps: must be a whole number >= 1, got -2"},
+      {"bench configs/ra_mppi_race.toml --iterations x1", "--iterations: must be a whole number >= 1, got x1"},
+      {"bench configs/ra_mppi_race.toml --warmup -1", "--warmup: must be a whole number >= 0, got -1"},
+  };
+  for (const Bad& c : cases) {
+    const Result r = sh(fmt::format("cd {} && {} {}", RAMPPI_SOURCE_DIR, RAMPPI_CLI, c.args));
+    INFO(c.args, "\n", r.out);
+    CHECK(r.code != 0);
+    CHECK(r.out.find(c.message) != std::string::npos);
+  }
+}
