@@ -475,6 +475,23 @@ Study load_study(const StudyOptions& o) {
 
 bool touches_risk(const Override& o) { return o.path.rfind("controller.risk", 0) == 0; }
 
+// What makes a finished point the same point: its config as TOML, without the comment line (it
+// names the study file's absolute path) and without controller.threads (set from this machine's
+// cores and the worker count; the CPU backend's numbers do not depend on it). So a study
+// resumes on a machine with other cores or with another --workers (finished points merged from
+// a GPU machine, say).
+std::string resume_identity(const std::string& config_text) {
+  try {
+    toml::table doc = toml::parse(config_text);
+    erase_path(doc, "controller.threads");
+    std::ostringstream os;
+    os << doc;
+    return os.str();
+  } catch (const toml::parse_error&) {
+    return {};  // an unreadable config.toml: never the same point
+  }
+}
+
 std::vector<Point> make_points(const Study& st) {
   toml::table base = detail::parse_toml_file(st.base.string());
   absolutize(base, fs::absolute(st.base).parent_path());
@@ -941,14 +958,16 @@ int run_study(const StudyOptions& o) {
   write_text(out / "study.toml", read_text(st.file));
   const auto header = header_of(st);
 
-  // Resume: a point is done when its row.csv exists and its config.toml is the same text.
+  // Resume: a point is done when its row.csv exists and its config.toml is the same config
+  // (resume_identity: the comment line and controller.threads do not count).
   std::vector<std::vector<std::string>> rows(points.size());
   std::vector<size_t> todo;
   int reused = 0, changed = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const fs::path pd = out / "points" / points[i].id;
     if (fs::exists(pd / "row.csv") && fs::exists(pd / "config.toml")) {
-      if (read_text(pd / "config.toml") == points[i].config_text) {
+      const std::string identity = resume_identity(read_text(pd / "config.toml"));
+      if (!identity.empty() && identity == resume_identity(points[i].config_text)) {
         Table t = read_table(pd / "row.csv");
         // A point that could not run (an error) is run again.
         if (t.header == header && t.rows.size() == 1 && t.rows[0].back().rfind("error: ", 0) != 0) {

@@ -195,6 +195,11 @@ mppi = { risk = false }
   CHECK(again.out.find("coll/lap") != std::string::npos);
   CHECK(slurp(d / "out" / "results.csv") == csv);
 
+  // Another worker count sets another controller.threads: still the same points.
+  const Result workers = sh(cmd + " --no-plot --workers 1");
+  INFO(workers.out);
+  CHECK(workers.out.find("4 done before, 0 to run") != std::string::npos);
+
   // A changed point config is a new point: only the changed points run.
   std::ofstream(d / "tiny.toml", std::ios::app) << "[set]\n\"controller.lambda\" = 0.6\n";
   const Result changed = sh(cmd + " --no-plot --seeds 1");
