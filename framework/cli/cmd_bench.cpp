@@ -34,6 +34,24 @@ void print_filter(Controller& c) {
   fmt::print("effective sample size {:.1f} of {}\n", w2 > 0 ? 1.0 / w2 : 0.0, M);
 }
 
+// The last iteration's samples, one row each: what the weights were made of.
+void write_samples(Controller& c, const std::string& file) {
+  const Diagnostics& d = c.diagnostics();
+  std::ofstream out(file);
+  if (!out) throw ConfigError(fmt::format("--samples-csv {}: cannot write this file", file));
+  const size_t M = d.cost.size(), nu = static_cast<size_t>(c.control_dim());
+  const size_t per_sample = M > 0 ? d.controls.size() / M : 0;  // K x nu
+  out << "sample,cost,risk,total_cost,weight";
+  for (size_t j = 0; j < nu; ++j) out << ",u0_" << j;  // the sample's first control
+  out << "\n";
+  for (size_t m = 0; m < M; ++m) {
+    out << fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], m < d.risk.size() ? d.risk[m] : 0.0f,
+                       d.total_cost[m], d.weights[m]);
+    for (size_t j = 0; j < nu; ++j) out << fmt::format(",{:.9g}", per_sample >= nu ? d.controls[m * per_sample + j] : 0.0f);
+    out << "\n";
+  }
+}
+
 }  // namespace
 
 int cmd_bench(const BenchOptions& o) {
@@ -76,6 +94,7 @@ int cmd_bench(const BenchOptions& o) {
              q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
   if (o.diagnostics) print_filter(c);
+  if (!o.samples_csv.empty()) write_samples(c, o.samples_csv);
   if (!o.json.empty())
     std::ofstream(o.json) << fmt::format(
         "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "

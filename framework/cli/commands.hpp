@@ -15,7 +15,7 @@ struct RunOptions {
 };
 int cmd_run(const RunOptions& o);
 struct BenchOptions {
-  std::string config, backend, json;
+  std::string config, backend, json, samples_csv;
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
   bool fast_math = false, diagnostics = false;

@@ -64,6 +64,8 @@ int main(int argc, char** argv) {
                   "Also print the last iteration's risk filter: samples penalised, rho quantiles, "
                   "effective sample size of the weights");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
+  bench->add_option("--samples-csv", bo.samples_csv,
+                    "Also write the last iteration's samples to this CSV file: S, rho, S~ and weight per sample");
 
   StudyCliOptions so;
   auto* study = app.add_subcommand(

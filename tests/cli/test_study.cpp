@@ -322,6 +322,29 @@ TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wr
   REQUIRE(all.code == 0);
   CHECK(all.out.find("risk filter: 48 of 48 samples penalised") != std::string::npos);
   CHECK(all.out.find("effective sample size") != std::string::npos);
+  // --samples-csv: one row per sample; every sample penalised, so S~ = S + A rho (the paper's
+  // (16), A = 10 here), and the weights sum to 1.
+  const Result csv = bench((d / "all.toml").string(), fmt::format("--samples-csv {}", (d / "s.csv").string()));
+  REQUIRE(csv.code == 0);
+  {
+    std::ifstream in(d / "s.csv");
+    std::string line;
+    std::getline(in, line);
+    CHECK(line == "sample,cost,risk,total_cost,weight,u0_0,u0_1");
+    int rows = 0;
+    double wsum = 0;
+    while (std::getline(in, line)) {
+      double m, S, rho, St, w, u0, u1;
+      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &m, &S, &rho, &St, &w, &u0, &u1) == 7);
+      CHECK(m == rows);
+      CHECK(St == doctest::Approx(S + 10.0 * rho).epsilon(1e-5));
+      CHECK(w >= 0.0);
+      wsum += w;
+      ++rows;
+    }
+    CHECK(rows == 48);
+    CHECK(wsum == doctest::Approx(1.0).epsilon(1e-4));
+  }
   const Result none = bench(write("none.toml", "1e9"), "--diagnostics");
   REQUIRE(none.code == 0);
   CHECK(none.out.find("risk filter: 0 of 48 samples penalised") != std::string::npos);
