@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# How much the Monte-Carlo error of rho moves the MPPI weights (docs/reproduction.md, "Why
+# alpha = 0.9 does worse"). At each state and alpha, one iteration from the config's initial
+# mean sequence with N and with 10 N rollouts: the same M samples and S (the exploration
+# stream does not depend on N), rho from fewer or more disturbed rollouts. Then, per
+# (state, alpha): rank correlation of rho, its rms error, the total-variation distance between
+# the two weight vectors, and the effective sample sizes (bench/risk_filter_noise.py).
+#   bench/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
+set -euo pipefail
+config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 N=${6:-300}
+root=$(cd "$(dirname "$0")/.." && pwd)
+dir=$(cd "$(dirname "$config")" && pwd)
+work=$(mktemp -d)
+tmp=$(mktemp --suffix=.toml -p "$dir")   # beside the config, so its relative paths still hold
+trap 'rm -rf "$tmp" "$work"' EXIT
+i=0
+while read -r state; do
+  [ -n "$state" ] || continue
+  i=$((i + 1))
+  for alpha in $alphas; do
+    sed -e "/^\[controller.risk\]/,/^\[/ s/^alpha = .*/alpha = $alpha/" \
+        -e "/^\[controller.risk\]/,/^\[/ s/^bound = .*/bound = $bound/" \
+        -e "/^\[controller.risk\]/,/^\[/ s/^penalty = .*/penalty = $penalty/" "$config" > "$tmp"
+    for n in "$N" $((10 * N)); do
+      "$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "$n" --state "$state" \
+        --iterations 1 --warmup 0 --samples-csv "$work/state${i}_alpha${alpha}_n${n}.csv" > /dev/null
+    done
+  done
+done < "$states"
+/usr/bin/env python3 "$root/bench/risk_filter_noise.py" "$work" "$N"
