@@ -6,17 +6,12 @@
 # STATES_FILE: one comma-separated state per line (e.g. from a run's log.csv).
 set -euo pipefail
 config=$1 states=$2 bounds=$3 alphas=$4 penalty=$5
-root=$(cd "$(dirname "$0")/.." && pwd)
-dir=$(cd "$(dirname "$config")" && pwd)
-tmp=$(mktemp --suffix=.toml -p "$dir")   # beside the config, so its relative paths still hold
-trap 'rm -f "$tmp"' EXIT
+source "$(dirname "$0")/risk_config.sh"
 while read -r state; do
   [ -n "$state" ] || continue
   for bound in $bounds; do
     for alpha in $alphas; do
-      sed -e "/^\[controller.risk\]/,/^\[/ s/^alpha = .*/alpha = $alpha/" \
-          -e "/^\[controller.risk\]/,/^\[/ s/^bound = .*/bound = $bound/" \
-          -e "/^\[controller.risk\]/,/^\[/ s/^penalty = .*/penalty = $penalty/" "$config" > "$tmp"
+      risk_config "$alpha" "$bound" "$penalty"
       line=$("$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
              --state "$state" --diagnostics --iterations 1 --warmup 4 | grep "risk filter")
       echo "state $state C_u $bound alpha $alpha A $penalty: $line"

@@ -8,19 +8,13 @@
 #   bench/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 N=${6:-300}
-root=$(cd "$(dirname "$0")/.." && pwd)
-dir=$(cd "$(dirname "$config")" && pwd)
-work=$(mktemp -d)
-tmp=$(mktemp --suffix=.toml -p "$dir")   # beside the config, so its relative paths still hold
-trap 'rm -rf "$tmp" "$work"' EXIT
+source "$(dirname "$0")/risk_config.sh"
 i=0
 while read -r state; do
   [ -n "$state" ] || continue
   i=$((i + 1))
   for alpha in $alphas; do
-    sed -e "/^\[controller.risk\]/,/^\[/ s/^alpha = .*/alpha = $alpha/" \
-        -e "/^\[controller.risk\]/,/^\[/ s/^bound = .*/bound = $bound/" \
-        -e "/^\[controller.risk\]/,/^\[/ s/^penalty = .*/penalty = $penalty/" "$config" > "$tmp"
+    risk_config "$alpha" "$bound" "$penalty"
     for n in "$N" $((10 * N)); do
       "$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "$n" --state "$state" \
         --iterations 1 --warmup 0 --samples-csv "$work/state${i}_alpha${alpha}_n${n}.csv" > /dev/null

@@ -5,21 +5,14 @@
 #   bench/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 seeds=$6
-root=$(cd "$(dirname "$0")/.." && pwd)
-dir=$(cd "$(dirname "$config")" && pwd)
-work=$(mktemp -d)
-tmp=$(mktemp --suffix=.toml -p "$dir")
-trap 'rm -rf "$tmp" "$work"' EXIT
+source "$(dirname "$0")/risk_config.sh"
 i=0
 while read -r state; do
   [ -n "$state" ] || continue
   i=$((i + 1))
   for alpha in $alphas; do
     for seed in $seeds; do
-      sed -e "/^\[controller.risk\]/,/^\[/ s/^alpha = .*/alpha = $alpha/" \
-          -e "/^\[controller.risk\]/,/^\[/ s/^bound = .*/bound = $bound/" \
-          -e "/^\[controller.risk\]/,/^\[/ s/^penalty = .*/penalty = $penalty/" \
-          -e "/^\[controller\]/,/^\[/ s/^seed = .*/seed = $seed/" "$config" > "$tmp"
+      risk_config "$alpha" "$bound" "$penalty" "$seed"
       "$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
         --state "$state" --iterations 1 --warmup 2 --samples-csv "$work/s${i}_a${alpha}_seed${seed}.csv" > /dev/null
     done

@@ -39,15 +39,15 @@ void write_samples(Controller& c, const std::string& file) {
   const Diagnostics& d = c.diagnostics();
   std::ofstream out(file);
   if (!out) throw ConfigError(fmt::format("--samples-csv {}: cannot write this file", file));
+  // Diagnostics: risk is M values (0 without a risk stage), controls [M][K][nu].
   const size_t M = d.cost.size(), nu = static_cast<size_t>(c.control_dim());
-  const size_t per_sample = M > 0 ? d.controls.size() / M : 0;  // K x nu
+  const size_t stride = static_cast<size_t>(c.config().settings.horizon) * nu;
   out << "sample,cost,risk,total_cost,weight";
   for (size_t j = 0; j < nu; ++j) out << ",u0_" << j;  // the sample's first control
   out << "\n";
   for (size_t m = 0; m < M; ++m) {
-    out << fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], m < d.risk.size() ? d.risk[m] : 0.0f,
-                       d.total_cost[m], d.weights[m]);
-    for (size_t j = 0; j < nu; ++j) out << fmt::format(",{:.9g}", per_sample >= nu ? d.controls[m * per_sample + j] : 0.0f);
+    out << fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], d.risk[m], d.total_cost[m], d.weights[m]);
+    for (size_t j = 0; j < nu; ++j) out << fmt::format(",{:.9g}", d.controls[m * stride + j]);
     out << "\n";
   }
 }
