@@ -6,13 +6,14 @@
 # STATES_FILE: one comma-separated state per line (e.g. from a run's log.csv).
 set -euo pipefail
 config=$1 states=$2 bounds=$3 alphas=$4 penalty=$5
-source "$(dirname "$0")/risk_config.sh"
+root=$(cd "$(dirname "$0")/.." && pwd)
 while read -r state; do
   [ -n "$state" ] || continue
   for bound in $bounds; do
     for alpha in $alphas; do
-      risk_config "$alpha" "$bound" "$penalty"
-      line=$("$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
+      line=$("$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
+             --set controller.risk.bound="$bound" --set controller.risk.penalty="$penalty" \
+             --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
              --state "$state" --diagnostics --iterations 1 --warmup 4 | grep "risk filter")
       echo "state $state C_u $bound alpha $alpha A $penalty: $line"
     done

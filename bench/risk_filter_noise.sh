@@ -8,15 +8,18 @@
 #   bench/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 N=${6:-300}
-source "$(dirname "$0")/risk_config.sh"
+root=$(cd "$(dirname "$0")/.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 i=0
 while read -r state; do
   [ -n "$state" ] || continue
   i=$((i + 1))
   for alpha in $alphas; do
-    risk_config "$alpha" "$bound" "$penalty"
     for n in "$N" $((10 * N)); do
-      "$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "$n" --state "$state" \
+      "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
+        --set controller.risk.bound="$bound" --set controller.risk.penalty="$penalty" \
+        --samples "${SAMPLES:-1024}" --rollouts "$n" --state "$state" \
         --iterations 1 --warmup 0 --samples-csv "$work/state${i}_alpha${alpha}_n${n}.csv" > /dev/null
     done
   done

@@ -5,15 +5,18 @@
 #   bench/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 seeds=$6
-source "$(dirname "$0")/risk_config.sh"
+root=$(cd "$(dirname "$0")/.." && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 i=0
 while read -r state; do
   [ -n "$state" ] || continue
   i=$((i + 1))
   for alpha in $alphas; do
     for seed in $seeds; do
-      risk_config "$alpha" "$bound" "$penalty" "$seed"
-      "$root/build/ramppi" bench "$tmp" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
+      "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
+        --set controller.risk.bound="$bound" --set controller.risk.penalty="$penalty" \
+        --set controller.seed="$seed" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
         --state "$state" --iterations 1 --warmup 2 --samples-csv "$work/s${i}_a${alpha}_seed${seed}.csv" > /dev/null
     done
   done

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 
 #include "commands.hpp"
+#include "ramppi/config.hpp"
 #include "ramppi/controller.hpp"
 #include "ramppi/error.hpp"
 #include "ramppi/simulator.hpp"
@@ -55,19 +57,29 @@ void write_samples(Controller& c, const std::string& file) {
 }  // namespace
 
 int cmd_bench(const BenchOptions& o) {
-  ControllerConfig cc = load_controller_config(o.config);
-  if (!o.backend.empty()) {
-    if (o.backend != "cpu" && o.backend != "cuda")
-      throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
-    cc.settings.backend = o.backend;
+  // With --set, a copy of the config in the temp folder: removed once loaded (kept where it
+  // does not load, for the message that names it).
+  const std::filesystem::path config = config_with_overrides(o.config, o.sets);
+  ControllerConfig cc;
+  SimulationConfig sc;
+  try {
+    cc = load_controller_config(config);
+    if (!o.backend.empty()) {
+      if (o.backend != "cpu" && o.backend != "cuda")
+        throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
+      cc.settings.backend = o.backend;
+    }
+    if (o.fast_math) cc.settings.cuda_fast_math = true;
+    if (o.samples > 0) cc.settings.samples = o.samples;
+    if (o.rollouts >= 0) {
+      cc.settings.rollouts = o.rollouts;
+      cc.risk.enabled = o.rollouts > 0 && cc.risk_metric.params_size() > 0 && cc.disturbance.noise.params_size() > 0;
+    }
+    sc = load_simulation_config(config, cc);
+  } catch (const ConfigError& e) {
+    throw ConfigError(override_error_message(e.what(), config, o.sets));
   }
-  if (o.fast_math) cc.settings.cuda_fast_math = true;
-  if (o.samples > 0) cc.settings.samples = o.samples;
-  if (o.rollouts >= 0) {
-    cc.settings.rollouts = o.rollouts;
-    cc.risk.enabled = o.rollouts > 0 && cc.risk_metric.params_size() > 0 && cc.disturbance.noise.params_size() > 0;
-  }
-  SimulationConfig sc = load_simulation_config(o.config, cc);
+  if (config != std::filesystem::path(o.config)) std::filesystem::remove(config);
   const auto t_build = std::chrono::steady_clock::now();
   Controller c(std::move(cc));
   const double setup_ms =

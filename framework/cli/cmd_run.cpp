@@ -5,19 +5,29 @@
 #include <fstream>
 
 #include "commands.hpp"
+#include "ramppi/config.hpp"
 #include "ramppi/error.hpp"
 #include "ramppi/simulator.hpp"
 
 namespace ramppi::cli {
 
 int cmd_run(const RunOptions& o) {
-  ControllerConfig cc = load_controller_config(o.config);
-  if (!o.backend.empty()) {
-    if (o.backend != "cpu" && o.backend != "cuda")
-      throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
-    cc.settings.backend = o.backend;
+  // With --set, the config with the overrides is <out>/config.toml (the one summary.json names).
+  const std::filesystem::path config =
+      config_with_overrides(o.config, o.sets, std::filesystem::path(o.out) / "config.toml");
+  ControllerConfig cc;
+  SimulationConfig sc;
+  try {
+    cc = load_controller_config(config);
+    if (!o.backend.empty()) {
+      if (o.backend != "cpu" && o.backend != "cuda")
+        throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
+      cc.settings.backend = o.backend;
+    }
+    sc = load_simulation_config(config, cc);
+  } catch (const ConfigError& e) {
+    throw ConfigError(override_error_message(e.what(), config, o.sets));
   }
-  SimulationConfig sc = load_simulation_config(o.config, cc);
   if (o.duration_s > 0) sc.run.duration_s = static_cast<float>(o.duration_s);
   if (o.laps >= 0) sc.run.laps = o.laps;
   Controller controller(std::move(cc));
@@ -54,7 +64,7 @@ int cmd_run(const RunOptions& o) {
                    p.iteration_ms_median > 0 ? 1000.0 / p.iteration_ms_median : 0.0);
       });
   if (bar) fmt::print(stderr, "\n");
-  std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary_json(s, o.config);
+  std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary_json(s, config.string());
   fmt::print("{}: {} s simulated, {} scored laps, lap {:.3f} +- {:.3f} s, {:.3f} collisions/lap "
              "({} obstacle entries, {} boundary exits), iteration {:.3f} ms{}{}\n",
              o.config, s.sim_time_s, s.laps, s.lap_time_mean_s, s.lap_time_std_s,

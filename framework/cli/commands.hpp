@@ -9,6 +9,7 @@ int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& o
 int cmd_validate(const std::string& config);
 struct RunOptions {
   std::string config, out, backend;
+  std::vector<std::string> sets;  // --set key=value, applied before the options below
   bool quiet = false;
   double duration_s = 0;
   int laps = -1;
@@ -16,6 +17,7 @@ struct RunOptions {
 int cmd_run(const RunOptions& o);
 struct BenchOptions {
   std::string config, backend, json, samples_csv;
+  std::vector<std::string> sets;  // --set key=value, applied before the options below
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
   bool fast_math = false, diagnostics = false;

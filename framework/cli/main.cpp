@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Closed loop against the simulated plant: summary.json + log.csv");
   run->add_option("config", ro.config, "Controller config (TOML)")->required();
   run->add_option("--out", ro.out, "Output folder")->required();
+  run->add_option("--set", ro.sets,
+                  "key=value override of the config (e.g. controller.risk.alpha=0.9), before the "
+                  "options below; the config with the overrides is written to <out>/config.toml");
   run->add_option("--backend", ro.backend, "Override controller.backend (cpu, cuda)");
   run->add_option("--duration", ro.duration_s, "Override run.duration_s");
   run->add_option("--laps", ro.laps, "Override run.laps")->check(whole_at_least(1));
@@ -52,6 +55,9 @@ int main(int argc, char** argv) {
   BenchOptions bo;
   auto* bench = app.add_subcommand("bench", "Time controller iterations: median and spread");
   bench->add_option("config", bo.config, "Controller config (TOML)")->required();
+  bench->add_option("--set", bo.sets,
+                    "key=value override of the config (e.g. controller.risk.alpha=0.9), before the "
+                    "options below");
   bench->add_option("--backend", bo.backend, "Override controller.backend (cpu, cuda)");
   bench->add_option("--iterations", bo.iterations, "Timed iterations")->check(whole_at_least(1));
   bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(whole_at_least(0));

@@ -19,6 +19,7 @@
 #include "ramppi/controller.hpp"
 #include "ramppi/error.hpp"
 #include "ramppi/track.hpp"
+#include "config_overrides.hpp"
 #include "toml_reader.hpp"
 
 namespace fs = std::filesystem;
@@ -141,14 +142,14 @@ const std::vector<std::string> kMetricColumns = {
 
 namespace {
 
+using detail::absolutize;
+using detail::erase_path;
+using detail::get_path;
+using detail::make_override;
+using detail::Override;
+using detail::set_path;
+using detail::split_path;
 using detail::TableReader;
-
-// One override: a dotted path and its value (held in a one-key table, key "v").
-struct Override {
-  std::string path;
-  toml::table holder;
-  const toml::node& value() const { return *holder.get("v"); }
-};
 
 struct Level {
   std::string label;
@@ -184,13 +185,6 @@ std::string node_label(const toml::node& n) {
   return o;
 }
 
-Override make_override(std::string path, const toml::node& v) {
-  Override o;
-  o.path = std::move(path);
-  o.holder.insert_or_assign("v", v);
-  return o;
-}
-
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 
 // Keys of a table in file order.
@@ -214,17 +208,6 @@ void flatten(const toml::table& t, const std::string& prefix,
   }
 }
 
-std::vector<std::string> split_path(const std::string& path) {
-  std::vector<std::string> parts;
-  std::string cur;
-  for (char c : path) {
-    if (c == '.') parts.push_back(cur), cur.clear();
-    else cur += c;
-  }
-  parts.push_back(cur);
-  return parts;
-}
-
 // A column name for a dotted key: its last part, or the last two where the last says too
 // little ("random_obstacles.seed", "disturbance.plugin", "cost.1.weight" -> "1.weight").
 std::string short_name(const std::string& path) {
@@ -236,68 +219,6 @@ std::string short_name(const std::string& path) {
   return parts.back();
 }
 
-bool is_index(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-// Sets `path` in `doc` to `value` (creating tables on the way; numeric parts index arrays).
-void set_path(toml::table& doc, const std::string& path, const toml::node& value,
-              const std::string& where) {
-  const auto parts = split_path(path);
-  toml::node* cur = &doc;
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    const std::string& p = parts[i];
-    if (auto t = cur->as_table()) {
-      toml::node* next = t->get(p);
-      if (!next) {
-        t->insert_or_assign(p, toml::table{});
-        next = t->get(p);
-      }
-      cur = next;
-    } else if (auto a = cur->as_array()) {
-      if (!is_index(p) || std::stoul(p) >= a->size())
-        throw ConfigError(fmt::format("{}: \"{}\": '{}' is not an index of the array (0..{})",
-                                      where, path, p, a->size() - 1));
-      cur = a->get(std::stoul(p));
-    } else {
-      throw ConfigError(fmt::format("{}: \"{}\": '{}' is a value, not a table", where, path,
-                                    fmt::join(parts.begin(), parts.begin() + i, ".")));
-    }
-  }
-  const std::string& last = parts.back();
-  if (auto t = cur->as_table()) {
-    t->insert_or_assign(last, value);
-  } else if (auto a = cur->as_array()) {
-    if (!is_index(last) || std::stoul(last) >= a->size())
-      throw ConfigError(fmt::format("{}: \"{}\": '{}' is not an index of the array", where, path, last));
-    a->replace(a->cbegin() + static_cast<long>(std::stoul(last)), value);
-  } else {
-    throw ConfigError(fmt::format("{}: \"{}\": the parent is a value, not a table", where, path));
-  }
-}
-
-toml::node* get_path(toml::table& doc, const std::string& path) {
-  toml::node* cur = &doc;
-  for (const auto& p : split_path(path)) {
-    if (auto t = cur->as_table()) cur = t->get(p);
-    else if (auto a = cur->as_array()) cur = is_index(p) ? a->get(std::stoul(p)) : nullptr;
-    else cur = nullptr;
-    if (!cur) return nullptr;
-  }
-  return cur;
-}
-
-void erase_path(toml::table& doc, const std::string& path) {
-  const auto parts = split_path(path);
-  std::string parent;
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    if (i) parent += '.';
-    parent += parts[i];
-  }
-  toml::node* p = parent.empty() ? &doc : get_path(doc, parent);
-  if (p && p->is_table()) p->as_table()->erase(parts.back());
-}
-
 std::string slug(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -306,21 +227,6 @@ std::string slug(const std::string& s) {
   }
   while (!o.empty() && o.back() == '_') o.pop_back();
   return o.empty() ? "x" : o.substr(0, 40);
-}
-
-// Resolves relative world.track and plugin_path entries against `dir`.
-void absolutize(toml::table& doc, const fs::path& dir) {
-  if (auto w = doc["world"].as_table())
-    if (auto t = (*w)["track"].as_string()) {
-      fs::path p(t->get());
-      if (p.is_relative()) *t = fs::weakly_canonical(dir / p).string();
-    }
-  if (auto a = doc["plugin_path"].as_array())
-    for (auto& n : *a)
-      if (auto s = n.as_string()) {
-        fs::path p(s->get());
-        if (p.is_relative()) *s = fs::weakly_canonical(dir / p).string();
-      }
 }
 
 long long int_at(toml::table& doc, const std::string& path, long long def) {
@@ -454,19 +360,7 @@ Study load_study(const StudyOptions& o) {
   top.allow({"study", "set", "grid", "variants"});
   top.finish();
 
-  for (const std::string& kv : o.sets) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw ConfigError(fmt::format("--set {}: write key=value (e.g. controller.backend=cuda)", kv));
-    const std::string key = kv.substr(0, eq), text = kv.substr(eq + 1);
-    toml::table holder;
-    try {
-      holder = toml::parse(fmt::format("v = {}", text));
-    } catch (const toml::parse_error&) {
-      holder.insert_or_assign("v", text);  // a bare word: a string
-    }
-    st.sets.push_back(make_override(key, *holder.get("v")));
-  }
+  for (const std::string& kv : o.sets) st.sets.push_back(detail::parse_override(kv));
   if (o.laps > 0) st.laps = o.laps;
   if (o.workers >= 0) st.workers = o.workers;
   if (!o.seeds.empty()) st.seeds = o.seeds;

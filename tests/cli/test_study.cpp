@@ -1,5 +1,5 @@
-// `ramppi run`, `ramppi study` and `ramppi plot` end to end, on tiny configs: a unicycle on the
-// oval track (fast), M, N, K small, short runs.
+// `ramppi run`, `ramppi bench`, `ramppi study` and `ramppi plot` end to end, on tiny configs: a
+// unicycle on the oval track (fast), M, N, K small, short runs.
 #include <doctest/doctest.h>
 #include <fmt/format.h>
 #include <sys/wait.h>
@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -375,4 +376,101 @@ TEST_CASE("count options: 0, negative or non-numeric laps, iterations, workers a
     CHECK(r.code != 0);
     CHECK(r.out.find(c.message) != std::string::npos);
   }
+}
+
+TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relative track still found, "
+          "errors that name the --set") {
+  const fs::path d = scratch("set");
+  // The track relative to the config: the --set copy, written elsewhere, must still find it.
+  fs::create_directories(d / "tracks");
+  fs::create_directories(d / "tmp");
+  fs::copy_file(RAMPPI_SOURCE_DIR "/configs/tracks/oval.toml", d / "tracks" / "oval.toml");
+  std::string text = oval_config("", "[run]\nduration_s = 60.0\n");
+  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"", RAMPPI_SOURCE_DIR);
+  text.replace(text.find(track), track.size(), "track = \"tracks/oval.toml\"");
+  const std::string cfg = (d / "oval.toml").string();
+  std::ofstream(cfg) << text;
+  // From another folder, with the temp folder (where bench writes its copy) in the scratch one.
+  const std::string env = fmt::format("cd / && TMPDIR={} {}", (d / "tmp").string(), RAMPPI_CLI);
+  auto bench = [&](const std::string& args) {
+    return sh(fmt::format("{} bench {} --backend cpu --iterations 1 --warmup 0 {}", env, cfg, args));
+  };
+  auto risk_column = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<double> risk;
+    while (std::getline(in, line)) {
+      double m, S, rho;
+      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf", &m, &S, &rho) == 3);
+      risk.push_back(rho);
+    }
+    return risk;
+  };
+
+  const Result plain = bench(fmt::format("--diagnostics --samples-csv {}", (d / "a05.csv").string()));
+  INFO(plain.out);
+  REQUIRE(plain.code == 0);
+  CHECK(plain.out.find("rho > C_u = 0.5)") != std::string::npos);
+  // The bound from --set: below every CVaR of non-negative costs, so every sample penalised.
+  const Result bound = bench("--diagnostics --set controller.risk.bound=-1.0");
+  INFO(bound.out);
+  REQUIRE(bound.code == 0);
+  CHECK(bound.out.find("48 of 48 samples penalised (100.0 %, rho > C_u = -1)") != std::string::npos);
+  CHECK(fs::is_empty(d / "tmp"));  // the copy removed once loaded
+  // alpha from --set: the same samples and rollouts, so the CVaR of the worst 10 % is at least
+  // that of the worst 50 % for every sample, and above it for some.
+  const Result alpha = bench(fmt::format("--set controller.risk.alpha=0.9 --samples-csv {}", (d / "a09.csv").string()));
+  INFO(alpha.out);
+  REQUIRE(alpha.code == 0);
+  const std::vector<double> r05 = risk_column(d / "a05.csv"), r09 = risk_column(d / "a09.csv");
+  REQUIRE(r05.size() == 48);
+  REQUIRE(r09.size() == 48);
+  int higher = 0;
+  for (size_t m = 0; m < r05.size(); ++m) {
+    CHECK(r09[m] >= r05[m] - 1e-6);
+    higher += r09[m] > r05[m] + 1e-6;
+  }
+  CHECK(higher > 0);
+  // The dedicated options apply after --set.
+  const Result samples = bench("--set controller.samples=20 --set controller.rollouts=2 --samples 30");
+  INFO(samples.out);
+  REQUIRE(samples.code == 0);
+  CHECK(samples.out.find("M 30 x N 2 x K 15") != std::string::npos);
+
+  // ramppi run: the config as run is <out>/config.toml, with the overrides and the track made
+  // absolute; summary.json names it.
+  const fs::path out = d / "out";
+  const Result run = sh(fmt::format("{} run {} --out {} --quiet --set run.duration_s=0.5 --set controller.horizon=10",
+                                    env, cfg, out.string()));
+  INFO(run.out);
+  REQUIRE(run.code == 0);
+  const std::string written = slurp(out / "config.toml");
+  CHECK(written.find("duration_s = 0.5") != std::string::npos);
+  CHECK(written.find("horizon = 10") != std::string::npos);
+  CHECK(written.find((d / "tracks" / "oval.toml").string()) != std::string::npos);
+  const std::string summary = slurp(out / "summary.json");
+  CHECK(summary.find("\"sim_time_s\": 0.5") != std::string::npos);
+  CHECK(summary.find(fmt::format("\"config\": \"{}\"", (out / "config.toml").string())) != std::string::npos);
+
+  struct Bad {
+    std::string args, message;
+  };
+  const Bad cases[] = {
+      {"--set controller.risk.alpha", "--set controller.risk.alpha: write key=value (e.g. controller.backend=cuda)"},
+      {"--set controller.samples.x=1", "--set controller.samples.x=1: \"controller.samples.x\": the parent is a value, not a table"},
+      {"--set cost.3.weight=1", "--set cost.3.weight=1: \"cost.3.weight\": '3' is not an index of the array"},
+      {"--set controller.risk.alpha=1.5", "--set controller.risk.alpha=1.5: cvar.alpha = 1.5: must be (0, 1)"},
+      {"--set controller.risk.alpah=0.9", "--set controller.risk.alpah=0.9: unknown key 'alpah'"},
+  };
+  for (const Bad& c : cases) {
+    for (const std::string& cmd : {fmt::format("{} bench {} {}", env, cfg, c.args),
+                                   fmt::format("{} run {} --out {} --quiet {}", env, cfg, (d / "bad").string(), c.args)}) {
+      const Result r = sh(cmd);
+      INFO(cmd, "\n", r.out);
+      CHECK(r.code == 2);
+      CHECK(r.out.find(c.message) != std::string::npos);
+    }
+  }
+  fs::remove_all(d);
 }

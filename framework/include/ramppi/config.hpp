@@ -90,4 +90,19 @@ ControllerConfig parse_controller_config(std::string_view toml_text,
                                          const std::string& source_name = "<text>",
                                          const std::filesystem::path& base_dir = ".");
 
+// `--set key=value` on a config file (`ramppi run`, `ramppi bench`; keys and values as in a
+// study's --set, docs/studies.md). Returns the config file to load: `config` itself without
+// overrides; else a copy of it with each override applied in order and relative world.track and
+// plugin_path entries made absolute, written to `out_file` (its folder created; empty: a new
+// file in the system's temp folder, which the caller removes). Throws ConfigError naming the
+// --set that is wrong.
+std::filesystem::path config_with_overrides(const std::filesystem::path& config,
+                                            const std::vector<std::string>& sets,
+                                            const std::filesystem::path& out_file = {});
+// The message of a ConfigError from loading that copy, said of the --set it is about where it
+// names the line of one ("--set controller.risk.alpha=1.5: cvar.alpha = 1.5: must be (0, 1)");
+// otherwise `message` as it is.
+std::string override_error_message(const std::string& message, const std::filesystem::path& written,
+                                   const std::vector<std::string>& sets);
+
 }  // namespace ramppi
