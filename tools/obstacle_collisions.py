@@ -5,15 +5,18 @@
 
 Reads points/<id>/log.csv and world.json of each study folder (`ramppi study --out DIR`). An
 entry is a logged step with in_obstacle = 1 after one with 0, in a scored lap (lap >= 1); it is
-put on the obstacle whose centre is nearest. Seeds of a point are summed (the id without its
-"_seed-N"). The log holds every run.log_every-th plant step, so with log_every > 1 entries
-shorter than that many steps are missed: the counts are below summary.json's
-scored_obstacle_collisions, and are for comparing points of one study, not for scoring.
+put on the obstacle whose centre is nearest to the logged position (the log's 2nd and 3rd
+columns, the plant's x and y for every dynamics plugin). Seeds of a point are summed (the id
+without its "_seed-N"; "(all)" for a study without axes). The log holds every
+run.log_every-th plant step: with log_every = 1 the counts add up to summary.json's
+scored_obstacle_collisions; with log_every > 1 entries shorter than that many steps are missed,
+and the counts are for comparing points of one study, not for scoring.
 """
 import csv
 import json
 import math
 import os
+import re
 import sys
 from collections import OrderedDict
 
@@ -28,7 +31,8 @@ def entries(point_dir):
         for row in csv.DictReader(f):
             now = float(row["in_obstacle"]) != 0
             if now and not inside and int(float(row["lap"])) >= 1 and obstacles:
-                x, y = float(row["X"]), float(row["Y"])
+                values = list(row.values())  # t, then the position (x, y), whatever the dynamics
+                x, y = float(values[1]), float(values[2])
                 k = min(range(len(obstacles)),
                         key=lambda i: math.hypot(x - obstacles[i][0], y - obstacles[i][1]))
                 counts[k] += 1
@@ -51,7 +55,7 @@ def main(argv):
             if not (os.path.isfile(os.path.join(d, "log.csv")) and os.path.isfile(os.path.join(d, "world.json"))):
                 continue
             counts, obstacles = entries(d)
-            name = pid.rsplit("_seed-", 1)[0]
+            name = re.sub(r"(^|_)seed-\d+$", "", pid) or "(all)"  # a study without axes: "seed-N"
             total = groups.setdefault(name, [0] * len(counts))
             if len(total) != len(counts):
                 sys.stderr.write(f"{d}: {len(counts)} obstacles, other points of {name} have {len(total)}\n")

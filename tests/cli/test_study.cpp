@@ -474,3 +474,49 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   }
   fs::remove_all(d);
 }
+
+TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs' scored obstacle collisions") {
+  if (sh("python3 -c 'import csv, json'").code != 0) {
+    MESSAGE("skipping tools/obstacle_collisions.py: no python3");
+    return;
+  }
+  const fs::path d = scratch("obstacle_collisions");
+  // Two obstacles on the oval's centreline (its top and bottom) and a cost that does not see
+  // them: the car drives into both; every plant step logged, so no entry is missed.
+  std::string text = oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 60.0\n");
+  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"", RAMPPI_SOURCE_DIR);
+  text.replace(text.find(track), track.size(), track + "\nobstacles = [[0.0, 0.9, 0.1], [0.0, -0.9, 0.1]]");
+  std::ofstream(d / "base.toml") << text;
+  std::ofstream(d / "study.toml") << "[study]\nbase = \"base.toml\"\nseeds = [1, 2]\n";
+  const Result st = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
+                                   (d / "study.toml").string(), (d / "out").string()));
+  INFO(st.out);
+  REQUIRE(st.code == 0);
+  long scored = 0;
+  for (const char* seed : {"seed-1", "seed-2"}) {
+    const std::string s = slurp(d / "out" / "points" / seed / "summary.json");
+    const auto at = s.find("\"scored_obstacle_collisions\": ");
+    REQUIRE(at != std::string::npos);
+    scored += std::atol(s.c_str() + at + 30);
+  }
+  REQUIRE(scored > 0);  // else the test checks nothing
+  const Result r = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR,
+                                  (d / "out").string()));
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  // "(all)  runs  n0  n1  all": the two seeds summed, both obstacles hit.
+  const auto row = r.out.find("(all)");
+  REQUIRE(row != std::string::npos);
+  int runs = 0, n0 = 0, n1 = 0, all = 0;
+  REQUIRE(std::sscanf(r.out.c_str() + row, "(all) %d %d %d %d", &runs, &n0, &n1, &all) == 4);
+  CHECK(runs == 2);
+  CHECK(n0 > 0);
+  CHECK(n1 > 0);
+  CHECK(n0 + n1 == all);
+  CHECK(all == scored);
+  // Not a study folder: a message and a non-zero exit.
+  const Result bad = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
+  CHECK(bad.code != 0);
+  CHECK(bad.out.find("no points/ folder") != std::string::npos);
+  fs::remove_all(d);
+}
