@@ -1,16 +1,22 @@
 #!/usr/bin/env python3
-"""Where a study's collisions happen: scored obstacle entries per obstacle, per study point.
+"""Where a study's collisions happen: scored obstacle entries per obstacle, per study point,
+and (--sides) on which side of each obstacle the car passed and hit it.
 
-  tools/obstacle_collisions.py STUDY_DIR [STUDY_DIR ...]
+  tools/obstacle_collisions.py [--sides] STUDY_DIR [STUDY_DIR ...]
 
-Reads points/<id>/log.csv and world.json of each study folder (`ramppi study --out DIR`). An
-entry is a logged step with in_obstacle = 1 after one with 0, in a scored lap (lap >= 1); it is
-put on the obstacle whose centre is nearest to the logged position (the log's 2nd and 3rd
-columns, the plant's x and y for every dynamics plugin). Seeds of a point are summed (the id
-without its "_seed-N"; "(all)" for a study without axes). The log holds every
-run.log_every-th plant step: with log_every = 1 the counts add up to summary.json's
+Reads points/<id>/log.csv, world.json and config.toml of each study folder (`ramppi study
+--out DIR`). An entry is a logged step with in_obstacle = 1 after one with 0, in a scored lap
+(lap >= run.warmup_laps); it is put on the obstacle whose centre is nearest to the logged
+position (the log's 2nd and 3rd columns, the plant's x and y for every dynamics plugin). Seeds
+of a point are summed (the id without its "_seed-N"; "(all)" for a study without axes). The log
+holds every run.log_every-th plant step: with log_every = 1 the counts add up to summary.json's
 scored_obstacle_collisions; with log_every > 1 entries shorter than that many steps are missed,
 and the counts are for comparing points of one study, not for scoring.
+
+--sides: for each obstacle, its place on the track (s along the centreline, e its lateral
+offset, + to the left of the driving direction) and per point: of the scored laps that came
+within 0.25 m of its edge, how many passed it on the left and on the right (the side at the
+closest approach), and how many of its entries came from the left and from the right.
 """
 import csv
 import json
@@ -20,61 +26,133 @@ import re
 import sys
 from collections import OrderedDict
 
+from run_logs import warmup_laps
 
-def entries(point_dir):
-    """Scored obstacle entries of one run, per obstacle index."""
+NEAR_M = 0.25  # a lap "passes" an obstacle where it comes this close to its edge
+
+
+class Track:
+    """The centreline of world.json: s (arc length) and the unit tangent at each point."""
+
+    def __init__(self, world):
+        c = world["track"]["centreline"]
+        self.pts = list(zip(c[0::2], c[1::2]))
+        self.s = [0.0]
+        for a, b in zip(self.pts, self.pts[1:]):
+            self.s.append(self.s[-1] + math.hypot(b[0] - a[0], b[1] - a[1]))
+
+    def frame(self, x, y):
+        """(s, e, tangent) at the centreline point nearest (x, y); e > 0 left of the tangent."""
+        n = len(self.pts)
+        i = min(range(n), key=lambda j: (self.pts[j][0] - x) ** 2 + (self.pts[j][1] - y) ** 2)
+        a, b = self.pts[i - 1], self.pts[(i + 1) % n]
+        tx, ty = b[0] - a[0], b[1] - a[1]
+        norm = math.hypot(tx, ty) or 1.0
+        tx, ty = tx / norm, ty / norm
+        e = -(x - self.pts[i][0]) * ty + (y - self.pts[i][1]) * tx
+        return self.s[i], e, (tx, ty)
+
+
+def side_of(obstacle, tangent, x, y):
+    """'left' or 'right' of the obstacle's centre, seen along the track."""
+    tx, ty = tangent
+    return "left" if -(x - obstacle[0]) * ty + (y - obstacle[1]) * tx > 0 else "right"
+
+
+def analyse(point_dir, sides):
+    """One run: entries per obstacle; with `sides`, passes and entries per side as well."""
     with open(os.path.join(point_dir, "world.json")) as f:
-        obstacles = json.load(f).get("obstacles", [])
-    counts = [0] * len(obstacles)
+        world = json.load(f)
+    obstacles = world.get("obstacles", [])
+    n = len(obstacles)
+    track = Track(world) if sides and world.get("track") else None
+    tangents = [track.frame(o[0], o[1])[2] for o in obstacles] if track else []
+    warm = warmup_laps(point_dir)
+    counts = [0] * n
+    hit_side = [{"left": 0, "right": 0} for _ in range(n)]
+    closest = {}  # (lap, obstacle) -> (distance to the edge, side)
     inside = False
     with open(os.path.join(point_dir, "log.csv"), newline="") as f:
         for row in csv.DictReader(f):
             now = float(row["in_obstacle"]) != 0
-            if now and not inside and int(float(row["lap"])) >= 1 and obstacles:
-                values = list(row.values())  # t, then the position (x, y), whatever the dynamics
-                x, y = float(values[1]), float(values[2])
-                k = min(range(len(obstacles)),
-                        key=lambda i: math.hypot(x - obstacles[i][0], y - obstacles[i][1]))
-                counts[k] += 1
+            lap = int(float(row["lap"]))
+            values = list(row.values())  # t, then the position (x, y), whatever the dynamics
+            x, y = float(values[1]), float(values[2])
+            if lap >= warm and n:
+                gaps = [math.hypot(x - o[0], y - o[1]) - o[2] for o in obstacles]
+                k = min(range(n), key=lambda i: gaps[i])
+                if now and not inside:
+                    counts[k] += 1
+                    if track:
+                        hit_side[k][side_of(obstacles[k], tangents[k], x, y)] += 1
+                if track:
+                    for i, gap in enumerate(gaps):
+                        if gap < NEAR_M and ((lap, i) not in closest or gap < closest[(lap, i)][0]):
+                            closest[(lap, i)] = (gap, side_of(obstacles[i], tangents[i], x, y))
             inside = now
-    return counts, obstacles
+    passed = [{"left": 0, "right": 0} for _ in range(n)]
+    for (lap, i), (gap, side) in closest.items():
+        passed[i][side] += 1
+    places = [track.frame(o[0], o[1])[:2] for o in obstacles] if track else []
+    return counts, passed, hit_side, obstacles, places
+
+
+def add(total, part):
+    """Sums per-obstacle lists of ints or of {'left', 'right'} counts."""
+    if not total:
+        return part
+    if isinstance(part[0], dict):
+        return [{k: a[k] + b[k] for k in a} for a, b in zip(total, part)]
+    return [a + b for a, b in zip(total, part)]
 
 
 def main(argv):
-    if len(argv) < 2:
+    args = argv[1:]
+    sides = "--sides" in args
+    studies = [a for a in args if a != "--sides"]
+    if not studies:
         sys.stderr.write(__doc__)
         return 2
-    for study in argv[1:]:
+    for study in studies:
         points = os.path.join(study, "points")
         if not os.path.isdir(points):
             sys.stderr.write(f"{study}: no points/ folder; pass a `ramppi study --out` folder\n")
             return 2
-        groups, runs, layout = OrderedDict(), {}, None
+        groups, runs, layout, places = OrderedDict(), {}, None, []
         for pid in sorted(os.listdir(points)):
             d = os.path.join(points, pid)
             if not (os.path.isfile(os.path.join(d, "log.csv")) and os.path.isfile(os.path.join(d, "world.json"))):
                 continue
-            counts, obstacles = entries(d)
+            counts, passed, hit_side, obstacles, where = analyse(d, sides)
             name = re.sub(r"(^|_)seed-\d+$", "", pid) or "(all)"  # a study without axes: "seed-N"
-            total = groups.setdefault(name, [0] * len(counts))
-            if len(total) != len(counts):
-                sys.stderr.write(f"{d}: {len(counts)} obstacles, other points of {name} have {len(total)}\n")
+            g = groups.setdefault(name, {"counts": [], "passed": [], "hit": []})
+            if g["counts"] and len(g["counts"]) != len(counts):
+                sys.stderr.write(f"{d}: {len(counts)} obstacles, other points of {name} have {len(g['counts'])}\n")
                 return 2
-            groups[name] = [a + b for a, b in zip(total, counts)]
+            g["counts"], g["passed"], g["hit"] = add(g["counts"], counts), add(g["passed"], passed), add(g["hit"], hit_side)
             runs[name] = runs.get(name, 0) + 1
-            layout = layout or obstacles
+            layout, places = layout or obstacles, places or where
         if not groups:
             sys.stderr.write(f"{study}: no point has log.csv and world.json\n")
             return 2
-        n = max(len(v) for v in groups.values())
+        n = max(len(g["counts"]) for g in groups.values())
         width = max(len(k) for k in groups) + 2
         print(f"{study}: scored obstacle entries per obstacle (summed over seeds)")
         print("point".ljust(width) + "runs " + " ".join(f"{i:>4d}" for i in range(n)) + "   all")
-        for name, v in groups.items():
+        for name, g in groups.items():
+            v = g["counts"]
             print(name.ljust(width) + f"{runs[name]:>4d} " + " ".join(f"{c:>4d}" for c in v) + f" {sum(v):>5d}")
         if layout:
             print("obstacles (x, y, r): " + "; ".join(f"{i}: ({o[0]:.2f}, {o[1]:.2f}, {o[2]:.2f})"
                                                      for i, o in enumerate(layout)))
+        if sides and places:
+            print(f"passes (laps within {NEAR_M} m of the edge) and entries, left / right, per obstacle:")
+            for i, (s, e) in enumerate(places):
+                print(f"  obstacle {i} at s = {s:.2f} m, e = {e:+.2f} m")
+                for name, g in groups.items():
+                    p, h = g["passed"][i], g["hit"][i]
+                    print(f"    {name.ljust(width)} passed {p['left']:>4d} / {p['right']:<4d}"
+                          f"  entries {h['left']:>4d} / {h['right']:<4d}")
     return 0
 
 

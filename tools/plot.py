@@ -23,6 +23,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
+from run_logs import warmup_laps  # noqa: E402
+
 RA_COLOUR, MPPI_COLOUR = "tab:red", "tab:green"
 
 
@@ -61,16 +63,6 @@ def draw_world(ax, world):
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-
-
-def warmup_laps(run_dir):
-    """run.warmup_laps of the run's config.toml (default 1)."""
-    try:
-        import tomllib
-        with open(os.path.join(run_dir, "config.toml"), "rb") as f:
-            return int(tomllib.load(f).get("run", {}).get("warmup_laps", 1))
-    except Exception:  # no tomllib (python < 3.11) or no config.toml
-        return 1
 
 
 def read_log(path, scored_only=True):

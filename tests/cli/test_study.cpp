@@ -514,6 +514,22 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
   CHECK(n1 > 0);
   CHECK(n0 + n1 == all);
   CHECK(all == scored);
+  // --sides: per obstacle, the passes (one per scored lap that came near it, here one lap per
+  // seed) and the entries split by side; the entries add up to the counts above.
+  const Result sd = sh(fmt::format("python3 {}/tools/obstacle_collisions.py --sides {}", RAMPPI_SOURCE_DIR,
+                                   (d / "out").string()));
+  INFO(sd.out);
+  REQUIRE(sd.code == 0);
+  for (const auto& [label, hits] : {std::pair<std::string, int>{"obstacle 0 at", n0}, {"obstacle 1 at", n1}}) {
+    const auto head = sd.out.find(label);
+    REQUIRE(head != std::string::npos);
+    const auto line = sd.out.find("(all)", head);
+    REQUIRE(line != std::string::npos);
+    int pl = 0, pr = 0, el = 0, er = 0;
+    REQUIRE(std::sscanf(sd.out.c_str() + line, "(all) passed %d / %d entries %d / %d", &pl, &pr, &el, &er) == 4);
+    CHECK(pl + pr == 2);
+    CHECK(el + er == hits);
+  }
   // Not a study folder: a message and a non-zero exit.
   const Result bad = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
   CHECK(bad.code != 0);
