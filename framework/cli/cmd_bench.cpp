@@ -59,27 +59,17 @@ void write_samples(Controller& c, const std::string& file) {
 int cmd_bench(const BenchOptions& o) {
   // With --set, a copy of the config in the temp folder: removed once loaded (kept where it
   // does not load, for the message that names it).
-  const std::filesystem::path config = config_with_overrides(o.config, o.sets);
-  ControllerConfig cc;
-  SimulationConfig sc;
-  try {
-    cc = load_controller_config(config);
-    if (!o.backend.empty()) {
-      if (o.backend != "cpu" && o.backend != "cuda")
-        throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
-      cc.settings.backend = o.backend;
-    }
+  CommandConfig loaded = load_command_config(o.config, o.sets, o.backend, {}, [&](ControllerConfig& cc) {
     if (o.fast_math) cc.settings.cuda_fast_math = true;
     if (o.samples > 0) cc.settings.samples = o.samples;
     if (o.rollouts >= 0) {
       cc.settings.rollouts = o.rollouts;
       cc.risk.enabled = o.rollouts > 0 && cc.risk_metric.params_size() > 0 && cc.disturbance.noise.params_size() > 0;
     }
-    sc = load_simulation_config(config, cc);
-  } catch (const ConfigError& e) {
-    throw ConfigError(override_error_message(e.what(), config, o.sets));
-  }
-  if (config != std::filesystem::path(o.config)) std::filesystem::remove(config);
+  });
+  if (loaded.path != std::filesystem::path(o.config)) std::filesystem::remove(loaded.path);
+  ControllerConfig cc = std::move(loaded.controller);
+  SimulationConfig sc = std::move(loaded.simulation);
   const auto t_build = std::chrono::steady_clock::now();
   Controller c(std::move(cc));
   const double setup_ms =

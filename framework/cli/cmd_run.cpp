@@ -13,21 +13,11 @@ namespace ramppi::cli {
 
 int cmd_run(const RunOptions& o) {
   // With --set, the config with the overrides is <out>/config.toml (the one summary.json names).
-  const std::filesystem::path config =
-      config_with_overrides(o.config, o.sets, std::filesystem::path(o.out) / "config.toml");
-  ControllerConfig cc;
-  SimulationConfig sc;
-  try {
-    cc = load_controller_config(config);
-    if (!o.backend.empty()) {
-      if (o.backend != "cpu" && o.backend != "cuda")
-        throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", o.backend));
-      cc.settings.backend = o.backend;
-    }
-    sc = load_simulation_config(config, cc);
-  } catch (const ConfigError& e) {
-    throw ConfigError(override_error_message(e.what(), config, o.sets));
-  }
+  CommandConfig loaded =
+      load_command_config(o.config, o.sets, o.backend, std::filesystem::path(o.out) / "config.toml");
+  const std::filesystem::path config = loaded.path;
+  ControllerConfig cc = std::move(loaded.controller);
+  SimulationConfig sc = std::move(loaded.simulation);
   if (o.duration_s > 0) sc.run.duration_s = static_cast<float>(o.duration_s);
   if (o.laps >= 0) sc.run.laps = o.laps;
   Controller controller(std::move(cc));

@@ -1,9 +1,26 @@
 // The `ramppi` subcommands; each returns the process exit code.
 #pragma once
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "ramppi/config.hpp"
+#include "ramppi/simulator.hpp"
+
 namespace ramppi::cli {
+
+// A command's config: `config` with its --set overrides (config_with_overrides: written to
+// `out_file`, or to the temp folder where that is empty; `path` is the file loaded), --backend,
+// then `adjust` for the command's other options. Loader errors about a --set line name it.
+struct CommandConfig {
+  std::filesystem::path path;
+  ControllerConfig controller;
+  SimulationConfig simulation;
+};
+CommandConfig load_command_config(const std::string& config, const std::vector<std::string>& sets,
+                                  const std::string& backend, const std::filesystem::path& out_file = {},
+                                  const std::function<void(ControllerConfig&)>& adjust = {});
 
 int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& only);
 int cmd_validate(const std::string& config);
