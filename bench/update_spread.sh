@@ -2,6 +2,8 @@
 # How much the weighted first control sum_m w_m U^m_0 spreads over controller seeds at fixed
 # states (docs/reproduction.md, "Why alpha = 0.9 does worse"): per state x alpha x seed, 2 warm-up
 # iterations and one more, M 1024 x N 300 on the CPU unless SAMPLES / ROLLOUTS say otherwise.
+# WARMUP sets the warm-up iterations; EXTRA adds options to every `ramppi bench` (e.g.
+# EXTRA="--set risk_cost.0.weight=0").
 #   bench/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 seeds=$6
@@ -17,7 +19,7 @@ while read -r state; do
       "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
         --set controller.risk.bound="$bound" --set controller.risk.penalty="$penalty" \
         --set controller.seed="$seed" --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" \
-        --state "$state" --iterations 1 --warmup 2 --samples-csv "$work/s${i}_a${alpha}_seed${seed}.csv" > /dev/null
+        --state "$state" --iterations 1 --warmup "${WARMUP:-2}" ${EXTRA:-} --samples-csv "$work/s${i}_a${alpha}_seed${seed}.csv" > /dev/null
     done
   done
 done < "$states"
