@@ -242,6 +242,10 @@ def plot_study(d):
         written.append(out)
     if len(other) > 2:
         print("no summary plot: {} axes vary ({}); plots handle up to two".format(len(other), ", ".join(other)))
+    if not pair:
+        print("no plots: the study has no RA-MPPI group with an MPPI baseline, and every figure "
+              "compares the two (add mppi = { risk = false } to a [variants.controller] axis, "
+              "docs/studies.md)")
     for w in written:
         print("wrote " + w)
 
