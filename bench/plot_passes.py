@@ -6,32 +6,25 @@ how two settings pass the same obstacles (docs/reproduction.md, "Where the extra
 
 RUN_* are run folders (a study's points/<id>/: log.csv, world.json, config.toml).
 """
-import csv
 import json
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 from plot import draw_world, plt  # noqa: E402
-from run_logs import warmup_laps  # noqa: E402
+from run_logs import steps  # noqa: E402
 
 
 def laps_and_entries(run):
     """Per scored lap, its (xs, ys); and the positions where the car entered an obstacle."""
-    warm = warmup_laps(run)
-    laps, entries, inside = {}, [], False
-    with open(os.path.join(run, "log.csv"), newline="") as f:
-        for row in csv.DictReader(f):
-            values = list(row.values())
-            x, y, lap = float(values[1]), float(values[2]), int(float(row["lap"]))
-            now = float(row["in_obstacle"]) != 0
-            if lap >= warm:
-                xs, ys = laps.setdefault(lap, ([], []))
-                xs.append(x)
-                ys.append(y)
-                if now and not inside:
-                    entries.append((x, y))
-            inside = now
+    laps, entries = {}, []
+    for x, y, lap, scored, entered in steps(run):
+        if scored:
+            xs, ys = laps.setdefault(lap, ([], []))
+            xs.append(x)
+            ys.append(y)
+            if entered:
+                entries.append((x, y))
     return laps, entries
 
 

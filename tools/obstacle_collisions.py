@@ -6,8 +6,8 @@ and (--sides) on which side of each obstacle the car passed and hit it.
 
 Reads points/<id>/log.csv, world.json and config.toml of each study folder (`ramppi study
 --out DIR`). An entry is a logged step with in_obstacle = 1 after one with 0, in a scored lap
-(lap >= run.warmup_laps); it is put on the obstacle whose centre is nearest to the logged
-position (the log's 2nd and 3rd columns, the plant's x and y for every dynamics plugin). Seeds
+(lap >= run.warmup_laps); it is put on the obstacle whose edge is nearest to the logged
+position, the one the car is most inside (tools/run_logs.py reads the steps). Seeds
 of a point are summed (the id without its "_seed-N"; "(all)" for a study without axes). The log
 holds every run.log_every-th plant step: with log_every = 1 the counts add up to summary.json's
 scored_obstacle_collisions; with log_every > 1 entries shorter than that many steps are missed,
@@ -18,7 +18,6 @@ offset, + to the left of the driving direction) and per point: of the scored lap
 within 0.25 m of its edge, how many passed it on the left and on the right (the side at the
 closest approach), and how many of its entries came from the left and from the right.
 """
-import csv
 import json
 import math
 import os
@@ -26,7 +25,7 @@ import re
 import sys
 from collections import OrderedDict
 
-from run_logs import warmup_laps
+from run_logs import steps
 
 NEAR_M = 0.25  # a lap "passes" an obstacle where it comes this close to its edge
 
@@ -67,29 +66,22 @@ def analyse(point_dir, sides):
     n = len(obstacles)
     track = Track(world) if sides and world.get("track") else None
     tangents = [track.frame(o[0], o[1])[2] for o in obstacles] if track else []
-    warm = warmup_laps(point_dir)
     counts = [0] * n
     hit_side = [{"left": 0, "right": 0} for _ in range(n)]
     closest = {}  # (lap, obstacle) -> (distance to the edge, side)
-    inside = False
-    with open(os.path.join(point_dir, "log.csv"), newline="") as f:
-        for row in csv.DictReader(f):
-            now = float(row["in_obstacle"]) != 0
-            lap = int(float(row["lap"]))
-            values = list(row.values())  # t, then the position (x, y), whatever the dynamics
-            x, y = float(values[1]), float(values[2])
-            if lap >= warm and n:
-                gaps = [math.hypot(x - o[0], y - o[1]) - o[2] for o in obstacles]
-                k = min(range(n), key=lambda i: gaps[i])
-                if now and not inside:
-                    counts[k] += 1
-                    if track:
-                        hit_side[k][side_of(obstacles[k], tangents[k], x, y)] += 1
-                if track:
-                    for i, gap in enumerate(gaps):
-                        if gap < NEAR_M and ((lap, i) not in closest or gap < closest[(lap, i)][0]):
-                            closest[(lap, i)] = (gap, side_of(obstacles[i], tangents[i], x, y))
-            inside = now
+    for x, y, lap, scored, entered in steps(point_dir):
+        if not (scored and n):
+            continue
+        gaps = [math.hypot(x - o[0], y - o[1]) - o[2] for o in obstacles]
+        k = min(range(n), key=lambda i: gaps[i])
+        if entered:
+            counts[k] += 1
+            if track:
+                hit_side[k][side_of(obstacles[k], tangents[k], x, y)] += 1
+        if track:
+            for i, gap in enumerate(gaps):
+                if gap < NEAR_M and ((lap, i) not in closest or gap < closest[(lap, i)][0]):
+                    closest[(lap, i)] = (gap, side_of(obstacles[i], tangents[i], x, y))
     passed = [{"left": 0, "right": 0} for _ in range(n)]
     for (lap, i), (gap, side) in closest.items():
         passed[i][side] += 1
