@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -17,7 +18,7 @@ namespace {
 
 // The last iteration's risk filter, as a study reads it: how many samples the bound penalised,
 // how rho is spread, how many samples the weights effectively average (1 / sum w^2).
-void print_filter(Controller& c) {
+void print_filter(Controller& c, const std::string& label = "risk filter") {
   const Diagnostics& d = c.diagnostics();
   const int M = static_cast<int>(d.risk.size());
   if (M == 0) return;
@@ -28,16 +29,17 @@ void print_filter(Controller& c) {
   for (float w : d.weights) w2 += static_cast<double>(w) * w;
   const auto& r = c.config().risk;
   if (r.enabled)
-    fmt::print("  risk filter: {} of {} samples penalised ({:.1f} %, rho > C_u = {}); rho min {:.4g}, "
+    fmt::print("  {}: {} of {} samples penalised ({:.1f} %, rho > C_u = {}); rho min {:.4g}, "
                "median {:.4g}, p90 {:.4g}, max {:.4g}; ",
-               d.penalised, M, 100.0 * d.penalised / M, r.bound, rho.front(), q(0.5), q(0.9), rho.back());
+               label, d.penalised, M, 100.0 * d.penalised / M, r.bound, rho.front(), q(0.5), q(0.9), rho.back());
   else
-    fmt::print("  no risk stage; ");
+    fmt::print("  {}: no risk stage; ", label);
   fmt::print("effective sample size {:.1f} of {}\n", w2 > 0 ? 1.0 / w2 : 0.0, M);
 }
 
-// The last iteration's samples, one row each: what the weights were made of.
-void write_samples(Controller& c, const std::string& file) {
+// The last iteration's samples, one row each: what the weights were made of; then, per probe,
+// the same iteration's rho, S~ and weight under the probe's config.
+void write_samples(Controller& c, std::vector<Controller>& probes, const std::string& file) {
   const Diagnostics& d = c.diagnostics();
   std::ofstream out(file);
   if (!out) throw ConfigError(fmt::format("--samples-csv {}: cannot write this file", file));
@@ -46,20 +48,36 @@ void write_samples(Controller& c, const std::string& file) {
   const size_t stride = static_cast<size_t>(c.config().settings.horizon) * nu;
   out << "sample,cost,risk,total_cost,weight";
   for (size_t j = 0; j < nu; ++j) out << ",u0_" << j;  // the sample's first control
+  for (size_t p = 1; p <= probes.size(); ++p) out << fmt::format(",risk_p{0},total_cost_p{0},weight_p{0}", p);
   out << "\n";
+  std::vector<const Diagnostics*> pd;
+  for (Controller& p : probes) pd.push_back(&p.diagnostics());
   for (size_t m = 0; m < M; ++m) {
     out << fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], d.risk[m], d.total_cost[m], d.weights[m]);
     for (size_t j = 0; j < nu; ++j) out << fmt::format(",{:.9g}", d.controls[m * stride + j]);
+    for (const Diagnostics* q : pd)
+      out << fmt::format(",{:.9g},{:.9g},{:.9g}", q->risk[m], q->total_cost[m], q->weights[m]);
     out << "\n";
   }
 }
 
-}  // namespace
+// The mean sequence the next iteration starts from: V+ shifted by one step, its last control
+// repeated (both backends' warm start). A probe checks that it saw the same S, so a change of
+// that rule shows up as an error here, not as a silently different comparison.
+std::vector<float> next_mean_sequence(Controller& c) {
+  std::vector<float> v = c.diagnostics().mean_sequence;
+  if (!c.config().settings.shift) return v;
+  const size_t nu = static_cast<size_t>(c.control_dim()), K = v.size() / nu;
+  for (size_t k = 0; k + 1 < K; ++k)
+    for (size_t j = 0; j < nu; ++j) v[k * nu + j] = v[(k + 1) * nu + j];
+  return v;
+}
 
-int cmd_bench(const BenchOptions& o) {
-  // With --set, a copy of the config in the temp folder: removed once loaded (kept where it
-  // does not load, for the message that names it).
-  CommandConfig loaded = load_command_config(o.config, o.sets, o.backend, {}, [&](ControllerConfig& cc) {
+// The config with --set (and a probe's override) applied, then the command's options. With
+// overrides, a copy of the config in the temp folder: removed once loaded (kept where it does
+// not load, for the message that names it).
+CommandConfig load_bench_config(const BenchOptions& o, const std::vector<std::string>& sets) {
+  CommandConfig loaded = load_command_config(o.config, sets, o.backend, {}, [&](ControllerConfig& cc) {
     if (o.fast_math) cc.settings.cuda_fast_math = true;
     if (o.samples > 0) cc.settings.samples = o.samples;
     if (o.rollouts >= 0) {
@@ -68,6 +86,50 @@ int cmd_bench(const BenchOptions& o) {
     }
   });
   if (loaded.path != std::filesystem::path(o.config)) std::filesystem::remove(loaded.path);
+  return loaded;
+}
+
+// --probe: the last iteration (number `iteration`, from mean sequence V) once more under each
+// probe's config. The samples must be the main run's: a probe that changes them (M, K, the
+// exploration, the dynamics or the running cost) is refused, since its columns would not be
+// about the same samples.
+std::vector<Controller> run_probes(const BenchOptions& o, Controller& main, const std::vector<float>& V,
+                                   unsigned iteration, const std::vector<float>& x) {
+  std::vector<Controller> probes;
+  const std::vector<float>& S = main.diagnostics().cost;
+  for (const std::string& probe : o.probes) {
+    std::vector<std::string> sets = o.sets;
+    sets.push_back(probe);
+    CommandConfig loaded;
+    try {
+      loaded = load_bench_config(o, sets);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("--probe {}: {}", probe, e.what()));
+    }
+    Controller p(std::move(loaded.controller));
+    if (p.config().settings.samples != main.config().settings.samples ||
+        p.config().settings.horizon != main.config().settings.horizon || p.control_dim() != main.control_dim())
+      throw ConfigError(fmt::format("--probe {}: changes M, K or the controls; a probe may change only "
+                                    "the risk stage (controller.risk, risk_cost, disturbance, rollouts)",
+                                    probe));
+    p.restart(V, iteration);
+    p.compute(x);
+    const std::vector<float>& Sp = p.diagnostics().cost;
+    for (size_t m = 0; m < S.size(); ++m)
+      if (!(Sp[m] == S[m] || (std::isnan(Sp[m]) && std::isnan(S[m]))))
+        throw ConfigError(fmt::format("--probe {}: sample {} has S = {} here and {} in the main run: the "
+                                      "probe changes the samples or the running cost; a probe may "
+                                      "change only the risk stage",
+                                      probe, m, Sp[m], S[m]));
+    probes.push_back(std::move(p));
+  }
+  return probes;
+}
+
+}  // namespace
+
+int cmd_bench(const BenchOptions& o) {
+  CommandConfig loaded = load_bench_config(o, o.sets);
   ControllerConfig cc = std::move(loaded.controller);
   SimulationConfig sc = std::move(loaded.simulation);
   const auto t_build = std::chrono::steady_clock::now();
@@ -79,7 +141,10 @@ int cmd_bench(const BenchOptions& o) {
     throw ConfigError(fmt::format("--state: {} values given, the dynamics '{}' has {} states",
                                   x.size(), c.config().dynamics.descriptor().name, c.state_dim()));
   std::vector<double> ms;
-  for (int i = 0; i < o.warmup + o.iterations; ++i) {
+  const int total = o.warmup + o.iterations;
+  std::vector<float> V_last;  // the last iteration's starting mean sequence, for --probe
+  for (int i = 0; i < total; ++i) {
+    if (!o.probes.empty() && i == total - 1 && i > 0) V_last = next_mean_sequence(c);
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<float> u = c.compute(x);
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -95,8 +160,21 @@ int cmd_bench(const BenchOptions& o) {
   fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
              q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
-  if (o.diagnostics) print_filter(c);
-  if (!o.samples_csv.empty()) write_samples(c, o.samples_csv);
+  std::vector<Controller> probes;
+  if (!o.probes.empty()) {
+    if (V_last.empty()) {  // a single iteration: it started from the config's initial mean
+      const auto& st = c.config().settings;
+      const size_t nu = static_cast<size_t>(c.control_dim());
+      V_last.resize(static_cast<size_t>(st.horizon) * nu);
+      for (size_t k = 0; k < V_last.size(); ++k) V_last[k] = st.u_init[k % nu];
+    }
+    probes = run_probes(o, c, V_last, c.iteration() - 1, x);
+  }
+  if (o.diagnostics) {
+    print_filter(c);
+    for (size_t p = 0; p < probes.size(); ++p) print_filter(probes[p], fmt::format("probe {} ({})", p + 1, o.probes[p]));
+  }
+  if (!o.samples_csv.empty()) write_samples(c, probes, o.samples_csv);
   if (!o.json.empty())
     std::ofstream(o.json) << fmt::format(
         "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "

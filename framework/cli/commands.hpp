@@ -35,6 +35,7 @@ int cmd_run(const RunOptions& o);
 struct BenchOptions {
   std::string config, backend, json, samples_csv;
   std::vector<std::string> sets;  // --set key=value, applied before the options below
+  std::vector<std::string> probes;  // --probe key=value: the last iteration again, one override
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
   bool fast_math = false, diagnostics = false;

@@ -72,6 +72,12 @@ int main(int argc, char** argv) {
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
   bench->add_option("--samples-csv", bo.samples_csv,
                     "Also write the last iteration's samples to this CSV file: S, rho, S~ and weight per sample");
+  bench->add_option("--probe", bo.probes,
+                    "key=value: run the last iteration again with this one more override, from the "
+                    "same mean sequence and random numbers (the same samples and disturbances when "
+                    "only the risk stage changes, e.g. controller.risk.alpha=0.9 or "
+                    "'controller.risk={plugin=\"chance\", bound=0.1, penalty=3.0}'); adds its rho, S~ "
+                    "and weight to --samples-csv and its filter to --diagnostics. Repeatable");
 
   StudyCliOptions so;
   auto* study = app.add_subcommand(

@@ -52,6 +52,17 @@ void Controller::reset() {
   diag_fresh_ = false;
 }
 
+void Controller::restart(std::span<const float> mean_sequence, unsigned iteration) {
+  const size_t size = static_cast<size_t>(config_->settings.horizon) * control_dim();
+  if (mean_sequence.size() != size)
+    throw std::invalid_argument(fmt::format("Controller::restart: the mean sequence has {} values, "
+                                            "horizon x controls is {}",
+                                            mean_sequence.size(), size));
+  backend_->reset(mean_sequence);
+  iteration_ = iteration;
+  diag_fresh_ = false;
+}
+
 const Diagnostics& Controller::diagnostics() {
   if (!diag_fresh_) {
     backend_->diagnostics(diag_);

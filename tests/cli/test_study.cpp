@@ -432,6 +432,57 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
     higher += r09[m] > r05[m] + 1e-6;
   }
   CHECK(higher > 0);
+  // --probe: the last iteration again under one more override, from the same mean sequence and
+  // random numbers. After warm-up iterations (the restart from the shifted V+), a probe equal
+  // to the config reproduces the main columns exactly; alpha 0.9 sees the same rollouts, so its
+  // rho is at least alpha 0.5's for every sample.
+  auto read_csv = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    std::vector<std::vector<double>> rows;
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::stringstream ss(line);
+      for (std::string cell; std::getline(ss, cell, ',');) row.push_back(std::stod(cell));
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  const Result probed = sh(fmt::format(
+      "{} bench {} --backend cpu --iterations 1 --warmup 2 --diagnostics --samples-csv {} "
+      "--probe controller.risk.alpha=0.5 --probe controller.risk.alpha=0.9",
+      env, cfg, (d / "probe.csv").string()));
+  INFO(probed.out);
+  REQUIRE(probed.code == 0);
+  CHECK(probed.out.find("probe 2 (controller.risk.alpha=0.9): ") != std::string::npos);
+  const auto rows = read_csv(d / "probe.csv");
+  REQUIRE(rows.size() == 48);
+  REQUIRE(rows[0].size() == 7 + 6);  // sample, S, rho, S~, w, 2 controls, then 3 per probe
+  int probe_higher = 0;
+  for (const auto& r : rows) {
+    CHECK(r[7] == r[2]);  // probe 1: rho, S~, weight as the main run's
+    CHECK(r[8] == r[3]);
+    CHECK(r[9] == r[4]);
+    CHECK(r[10] >= r[7] - 1e-6);
+    probe_higher += r[10] > r[7] + 1e-6;
+  }
+  CHECK(probe_higher > 0);
+  // With one iteration, the probe starts from the initial mean, as a fresh run does: its rho is
+  // the --set alpha=0.9 run's above.
+  const Result single = bench(fmt::format("--samples-csv {} --probe controller.risk.alpha=0.9", (d / "probe1.csv").string()));
+  INFO(single.out);
+  REQUIRE(single.code == 0);
+  const auto rows1 = read_csv(d / "probe1.csv");
+  REQUIRE(rows1.size() == r09.size());
+  for (size_t m = 0; m < rows1.size(); ++m) CHECK(rows1[m][7] == doctest::Approx(r09[m]).epsilon(1e-6));
+  // A probe that changes the samples is refused, saying why.
+  const Result moved = bench("--probe controller.seed=99");
+  CHECK(moved.code != 0);
+  CHECK(moved.out.find("--probe controller.seed=99: sample 0 has S = ") != std::string::npos);
+  const Result resized = bench("--probe controller.samples=30");
+  CHECK(resized.code != 0);
+  CHECK(resized.out.find("--probe controller.samples=30: changes M, K or the controls") != std::string::npos);
   // The dedicated options apply after --set.
   const Result samples = bench("--set controller.samples=20 --set controller.rollouts=2 --samples 30");
   INFO(samples.out);

@@ -64,6 +64,11 @@ class Controller {
   std::vector<float> compute(std::span<const float> x);
   // Back to the initial mean sequence and iteration 0 (same random numbers as a fresh start).
   void reset();
+  // Goes on from mean sequence V ([K][nu], before this iteration's sampling) at iteration
+  // number `iteration`: the next compute() draws that iteration's random numbers, so a second
+  // controller whose config differs only in its risk stage sees the same samples and
+  // disturbances (ramppi bench --probe). Throws std::invalid_argument for a wrong size.
+  void restart(std::span<const float> mean_sequence, unsigned iteration);
 
   const Diagnostics& diagnostics();  // of the last compute()
   const ControllerConfig& config() const { return *config_; }
