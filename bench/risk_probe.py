@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Summarise bench/risk_probe.sh's CSVs: per state, how the weights of CVaR alpha 0.5 and 0.9
+(probes 1 and 2) relate to each sample's collision probability p (probe 3, the chance metric),
+all on the same samples and rollouts.
+
+  p of samples      the spread of p over the M samples (min, median)
+  E_w[p]            sum_m w_m p_m: the collision probability of the samples the weights pick
+  p(best)           p of the sample with the largest weight
+  rank corr         Spearman correlation of rho_alpha with p over the samples
+  ESS               effective sample size 1 / sum w^2
+"""
+import csv
+import statistics
+import sys
+
+
+def ranks(x):
+    """Average ranks (ties share the mean of their positions)."""
+    order = sorted(range(len(x)), key=lambda i: x[i])
+    r = [0.0] * len(x)
+    i = 0
+    while i < len(x):
+        j = i
+        while j + 1 < len(x) and x[order[j + 1]] == x[order[i]]:
+            j += 1
+        for k in order[i:j + 1]:
+            r[k] = (i + j) / 2.0
+        i = j + 1
+    return r
+
+
+def pearson(a, b):
+    ma, mb = statistics.fmean(a), statistics.fmean(b)
+    sab = sum((x - ma) * (y - mb) for x, y in zip(a, b))
+    saa = sum((x - ma) ** 2 for x in a)
+    sbb = sum((y - mb) ** 2 for y in b)
+    return sab / (saa * sbb) ** 0.5 if saa > 0 and sbb > 0 else float("nan")
+
+
+def spearman(a, b):
+    return pearson(ranks(a), ranks(b))
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def main(files):
+    print(f"{'state':>5} {'p min':>6} {'p med':>6} | {'E_w[p] a0.5':>11} {'a0.9':>6} | "
+          f"{'p(best) a0.5':>12} {'a0.9':>6} | {'rank corr(rho, p) a0.5':>22} {'a0.9':>6} | "
+          f"{'ESS a0.5':>8} {'a0.9':>6}")
+    totals = {0.5: [], 0.9: []}
+    for i, f in enumerate(files, 1):
+        rows = list(csv.DictReader(open(f)))
+        col = lambda k: [float(r[k]) for r in rows]
+        p = col("risk_p3")
+        out = {}
+        for a, k in ((0.5, "1"), (0.9, "2")):
+            w, rho = col("weight_p" + k), col("risk_p" + k)
+            best = max(range(len(w)), key=lambda m: w[m])
+            out[a] = (dot(w, p), p[best], spearman(rho, p), 1.0 / dot(w, w))
+            totals[a].append(out[a][0])
+        print(f"{i:>5} {min(p):>6.3f} {statistics.median(p):>6.3f} | {out[0.5][0]:>11.3f} {out[0.9][0]:>6.3f} | "
+              f"{out[0.5][1]:>12.3f} {out[0.9][1]:>6.3f} | {out[0.5][2]:>22.3f} {out[0.9][2]:>6.3f} | "
+              f"{out[0.5][3]:>8.1f} {out[0.9][3]:>6.1f}")
+    a5, a9 = totals[0.5], totals[0.9]
+    print(f"E_w[p]: mean over states {statistics.fmean(a5):.3f} (alpha 0.5) vs {statistics.fmean(a9):.3f} "
+          f"(alpha 0.9); alpha 0.9 picks riskier samples at {sum(y > x for x, y in zip(a5, a9))} of "
+          f"{len(a5)} states")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
