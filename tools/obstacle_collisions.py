@@ -110,7 +110,7 @@ def main(argv):
         if not os.path.isdir(points):
             sys.stderr.write(f"{study}: no points/ folder; pass a `ramppi study --out` folder\n")
             return 2
-        groups, runs, layout, places = OrderedDict(), {}, None, []
+        groups, runs = OrderedDict(), {}
         for pid in sorted(os.listdir(points)):
             d = os.path.join(points, pid)
             if not (os.path.isfile(os.path.join(d, "log.csv")) and os.path.isfile(os.path.join(d, "world.json"))):
@@ -122,8 +122,9 @@ def main(argv):
                 sys.stderr.write(f"{d}: {len(counts)} obstacles, other points of {name} have {len(g['counts'])}\n")
                 return 2
             g["counts"], g["passed"], g["hit"] = add(g["counts"], counts), add(g["passed"], passed), add(g["hit"], hit_side)
+            g.setdefault("layout", obstacles)
+            g.setdefault("places", where)
             runs[name] = runs.get(name, 0) + 1
-            layout, places = layout or obstacles, places or where
         if not groups:
             sys.stderr.write(f"{study}: no point has log.csv and world.json\n")
             return 2
@@ -134,17 +135,26 @@ def main(argv):
         for name, g in groups.items():
             v = g["counts"]
             print(name.ljust(width) + f"{runs[name]:>4d} " + " ".join(f"{c:>4d}" for c in v) + f" {sum(v):>5d}")
-        if layout:
-            print("obstacles (x, y, r): " + "; ".join(f"{i}: ({o[0]:.2f}, {o[1]:.2f}, {o[2]:.2f})"
-                                                     for i, o in enumerate(layout)))
-        if sides and places:
-            print(f"passes (laps within {NEAR_M} m of the edge) and entries, left / right, per obstacle:")
-            for i, (s, e) in enumerate(places):
-                print(f"  obstacle {i} at s = {s:.2f} m, e = {e:+.2f} m")
-                for name, g in groups.items():
-                    p, h = g["passed"][i], g["hit"][i]
-                    print(f"    {name.ljust(width)} passed {p['left']:>4d} / {p['right']:<4d}"
-                          f"  entries {h['left']:>4d} / {h['right']:<4d}")
+        # One layout for the whole study, or (a study over world.random_obstacles.seed) one per
+        # point, each printed with the points that drove it.
+        layouts = OrderedDict()
+        for name, g in groups.items():
+            layouts.setdefault(json.dumps(g["layout"]), []).append(name)
+        for key, names in layouts.items():
+            g0 = groups[names[0]]
+            head = "obstacles (x, y, r)" if len(layouts) == 1 else f"obstacles (x, y, r) of {', '.join(names)}"
+            if g0["layout"]:
+                print(f"{head}: " + "; ".join(f"{i}: ({o[0]:.2f}, {o[1]:.2f}, {o[2]:.2f})"
+                                             for i, o in enumerate(g0["layout"])))
+            if sides and g0["places"]:
+                print(f"passes (laps within {NEAR_M} m of the edge) and entries, left / right, per obstacle:")
+                for i, (s, e) in enumerate(g0["places"]):
+                    print(f"  obstacle {i} at s = {s:.2f} m, e = {e:+.2f} m")
+                    for name in names:
+                        g = groups[name]
+                        p, h = g["passed"][i], g["hit"][i]
+                        print(f"    {name.ljust(width)} passed {p['left']:>4d} / {p['right']:<4d}"
+                              f"  entries {h['left']:>4d} / {h['right']:<4d}")
     return 0
 
 

@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Score the runs of a study folder from their logs, finished or not.
+
+A study point that was stopped before its laps were done (a device call's time limit, a kill)
+leaves no summary.json, but its log.csv holds every logged step so far. This counts, per point,
+the scored laps completed (warm-up laps and the unfinished last lap left out), the obstacle
+entries and track exits in them, and the mean lap time. Entries and exits are seen only at the
+logged steps (run.log_every), so with log_every > 1 they undercount the run's own
+scored_obstacle_collisions (about 75 % at log_every = 4); compare points logged alike.
+
+  tools/partial_runs.py STUDY_DIR [STUDY_DIR ...]
+"""
+import csv
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_logs  # noqa: E402
+
+
+def score(run_dir):
+    warm = run_logs.warmup_laps(run_dir)
+    with open(os.path.join(run_dir, "log.csv"), newline="") as f:
+        rows = [(float(r["t"]), int(float(r["lap"])), float(r["in_obstacle"]) != 0,
+                 float(r["off_track"]) != 0) for r in csv.DictReader(f)]
+    if not rows:
+        return 0, 0, 0, float("nan")
+    last = rows[-1][1]  # the lap in progress when the log ends: not complete
+    entries = exits = 0
+    inside = off = False
+    t_first = t_last = None
+    for t, lap, now_in, now_off in rows:
+        if warm <= lap < last:
+            entries += now_in and not inside
+            exits += now_off and not off
+            if t_first is None:
+                t_first = t
+        if lap == last and t_last is None:
+            t_last = t
+        inside, off = now_in, now_off
+    laps = max(0, last - warm)
+    lap_s = (t_last - t_first) / laps if laps > 0 and t_first is not None and t_last is not None else float("nan")
+    return laps, entries, exits, lap_s
+
+
+def main(dirs):
+    for study in dirs:
+        points = os.path.join(study, "points")
+        if not os.path.isdir(points):
+            sys.exit(f"{study}: no points/ folder; pass a `ramppi study --out` folder")
+        print(f"{study}: scored laps completed, obstacle entries and track exits in them (logged steps)")
+        print(f"{'point':<62} {'done':>4} {'laps':>5} {'entries':>7} {'per lap':>7} {'exits':>5} {'lap s':>6}")
+        for p in sorted(os.listdir(points)):
+            d = os.path.join(points, p)
+            if not os.path.isfile(os.path.join(d, "log.csv")):
+                continue
+            laps, entries, exits, lap_s = score(d)
+            done = "yes" if os.path.isfile(os.path.join(d, "summary.json")) else "no"
+            per = entries / laps if laps else float("nan")
+            print(f"{p:<62} {done:>4} {laps:>5} {entries:>7} {per:>7.3f} {exits:>5} {lap_s:>6.3f}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
+        sys.exit(__doc__)
+    main(sys.argv[1:])
