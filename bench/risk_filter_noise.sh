@@ -8,13 +8,9 @@
 #   bench/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 N=${6:-300}
-root=$(cd "$(dirname "$0")/.." && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-i=0
-while read -r state; do
-  [ -n "$state" ] || continue
-  i=$((i + 1))
+source "$(dirname "$0")/state_loop.sh"
+at_state() {
+  local i=$1 state=$2 alpha n
   for alpha in $alphas; do
     for n in "$N" $((10 * N)); do
       "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
@@ -23,5 +19,6 @@ while read -r state; do
         --iterations 1 --warmup 0 --samples-csv "$work/state${i}_alpha${alpha}_n${n}.csv" > /dev/null
     done
   done
-done < "$states"
+}
+each_state "$states" at_state
 /usr/bin/env python3 "$root/bench/risk_filter_noise.py" "$work" "$N"

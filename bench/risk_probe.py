@@ -10,6 +10,7 @@ all on the same samples and rollouts.
   ESS               effective sample size 1 / sum w^2
 """
 import csv
+import re
 import statistics
 import sys
 
@@ -50,7 +51,10 @@ def main(files):
           f"{'p(best) a0.5':>12} {'a0.9':>6} | {'rank corr(rho, p) a0.5':>22} {'a0.9':>6} | "
           f"{'ESS a0.5':>8} {'a0.9':>6}")
     totals = {0.5: [], 0.9: []}
-    for i, f in enumerate(files, 1):
+    # stateI.csv: in the order of I (the line of the states file), whatever order they came in
+    number = lambda f: int(re.search(r"(\d+)\.csv$", f).group(1)) if re.search(r"(\d+)\.csv$", f) else 0
+    for f in sorted(files, key=number):
+        i = number(f)
         rows = list(csv.DictReader(open(f)))
         col = lambda k: [float(r[k]) for r in rows]
         p = col("risk_p3")

@@ -6,26 +6,22 @@
 # that collide: some step's risk cost above 0.5). bench/risk_probe.py then compares, per state,
 # the collision probability of the samples each alpha's weights pick.
 #   bench/risk_probe.sh CONFIG STATES_FILE WARM_ALPHA BOUND PENALTY > out.txt
-# KEEP=DIR keeps the per-state sample CSVs there (default: a temp folder, removed).
+# KEEP=DIR keeps the per-state sample CSVs there (default: a temp folder, removed); EXTRA adds
+# options to every `ramppi bench` (e.g. EXTRA="--set world.random_obstacles.seed=5").
 set -euo pipefail
 config=$1 states=$2 warm_alpha=$3 bound=$4 penalty=$5
-root=$(cd "$(dirname "$0")/.." && pwd)
-if [ -n "${KEEP:-}" ]; then work=$KEEP; mkdir -p "$work"; else
-  work=$(mktemp -d)
-  trap 'rm -rf "$work"' EXIT
-fi
-i=0
-while read -r state; do
-  [ -n "$state" ] || continue
-  i=$((i + 1))
+source "$(dirname "$0")/state_loop.sh"
+at_state() {
+  local i=$1 state=$2
   "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$warm_alpha" \
     --set controller.risk.bound="$bound" --set controller.risk.penalty="$penalty" \
     --samples "${SAMPLES:-1024}" --rollouts "${ROLLOUTS:-300}" --state "$state" \
-    --iterations 1 --warmup "${WARM:-4}" --samples-csv "$work/state$i.csv" \
+    --iterations 1 --warmup "${WARM:-4}" ${EXTRA:-} --samples-csv "$work/state$i.csv" \
     --probe controller.risk.alpha=0.5 --probe controller.risk.alpha=0.9 \
     --probe "controller.risk={plugin=\"chance\", mode=\"any_step\", threshold=0.5, bound=$bound, penalty=$penalty}" \
     > /dev/null
   echo "state $i: $state"
-done < "$states"
-echo "warm-up: ${WARM:-4} iterations at alpha $warm_alpha; C_u $bound, A $penalty; M ${SAMPLES:-1024} x N ${ROLLOUTS:-300}"
+}
+each_state "$states" at_state
+echo "warm-up: ${WARM:-4} iterations at alpha $warm_alpha; C_u $bound, A $penalty; M ${SAMPLES:-1024} x N ${ROLLOUTS:-300}${EXTRA:+; $EXTRA}"
 /usr/bin/env python3 "$root/bench/risk_probe.py" "$work"/state*.csv

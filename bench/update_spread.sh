@@ -7,13 +7,9 @@
 #   bench/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 seeds=$6
-root=$(cd "$(dirname "$0")/.." && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-i=0
-while read -r state; do
-  [ -n "$state" ] || continue
-  i=$((i + 1))
+source "$(dirname "$0")/state_loop.sh"
+at_state() {
+  local i=$1 state=$2 alpha seed
   for alpha in $alphas; do
     for seed in $seeds; do
       "$root/build/ramppi" bench "$config" --set controller.risk.alpha="$alpha" \
@@ -22,7 +18,8 @@ while read -r state; do
         --state "$state" --iterations 1 --warmup "${WARMUP:-2}" ${EXTRA:-} --samples-csv "$work/s${i}_a${alpha}_seed${seed}.csv" > /dev/null
     done
   done
-done < "$states"
+}
+each_state "$states" at_state
 /usr/bin/env python3 - "$work" <<'PY'
 import csv, glob, os, re, statistics as st, sys
 res = {}
