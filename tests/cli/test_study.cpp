@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -580,6 +581,30 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
     REQUIRE(std::sscanf(sd.out.c_str() + line, "(all) passed %d / %d entries %d / %d", &pl, &pr, &el, &er) == 4);
     CHECK(pl + pr == 2);
     CHECK(el + er == hits);
+  }
+  // tools/partial_runs.py scores the same finished runs from their logs alone: per seed, the
+  // one scored lap, its entries (the summary's scored_obstacle_collisions: every step logged)
+  // and its lap time.
+  const Result pr = sh(fmt::format("python3 {}/tools/partial_runs.py {}", RAMPPI_SOURCE_DIR, (d / "out").string()));
+  INFO(pr.out);
+  REQUIRE(pr.code == 0);
+  for (const char* seed : {"seed-1", "seed-2"}) {
+    const std::string s = slurp(d / "out" / "points" / seed / "summary.json");
+    const auto at = s.find("\"scored_obstacle_collisions\": ");
+    const auto lt = s.find("\"lap_time_mean_s\": ");
+    REQUIRE(at != std::string::npos);
+    REQUIRE(lt != std::string::npos);
+    const auto line = pr.out.find(std::string("\n") + seed);
+    REQUIRE(line != std::string::npos);
+    char done[8] = {};
+    int laps = 0, entries = 0, exits = 0;
+    double per = 0, lap_s = 0;
+    REQUIRE(std::sscanf(pr.out.c_str() + line + 1 + std::strlen(seed), " %7s %d %d %lf %d %lf", done, &laps,
+                        &entries, &per, &exits, &lap_s) == 6);
+    CHECK(std::string(done) == "yes");
+    CHECK(laps == 1);
+    CHECK(entries == std::atol(s.c_str() + at + 30));
+    CHECK(lap_s == doctest::Approx(std::atof(s.c_str() + lt + 19)).epsilon(0.01));
   }
   // Not a study folder: a message and a non-zero exit.
   const Result bad = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
