@@ -114,9 +114,17 @@ std::vector<Controller> run_probes(const BenchOptions& o, Controller& main, cons
                                     probe));
     p.restart(V, iteration);
     p.compute(x);
+    // Equal up to float round-off: the CUDA backend compiles one fused kernel per config, and
+    // another risk plugin may change how the compiler orders the same S arithmetic. Other
+    // samples or costs change S by far more (the CPU backend gives identical values).
     const std::vector<float>& Sp = p.diagnostics().cost;
+    auto same = [](float a, float b) {
+      if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+      if (std::isinf(a) || std::isinf(b)) return a == b;
+      return std::fabs(a - b) <= 1e-5f * std::max(1.f, std::fabs(b));
+    };
     for (size_t m = 0; m < S.size(); ++m)
-      if (!(Sp[m] == S[m] || (std::isnan(Sp[m]) && std::isnan(S[m]))))
+      if (!same(Sp[m], S[m]))
         throw ConfigError(fmt::format("--probe {}: sample {} has S = {} here and {} in the main run: the "
                                       "probe changes the samples or the running cost; a probe may "
                                       "change only the risk stage",
