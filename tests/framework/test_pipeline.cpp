@@ -277,6 +277,31 @@ TEST_CASE("determinism: same seed, same controls bit for bit with 1 and with 2 t
         fresh.compute(std::vector<float>{0, 0, 0, 1.0f, 0, 0}));
 }
 
+TEST_CASE("restart(V, i) goes on from V with iteration i's random numbers") {
+  const std::vector<float> x = {0, 0, 0, 1.0f, 0, 0};
+  Controller a = Controller::from_toml(bicycle_config(1));
+  for (int it = 0; it < 3; ++it) a.compute(x);
+  const unsigned next = a.iteration();
+  // V for the next iteration: V+ of the last one, shifted by a step, its last control repeated.
+  std::vector<float> V = a.diagnostics().mean_sequence;
+  const size_t nu = static_cast<size_t>(a.control_dim());
+  for (size_t k = 0; k + 1 < V.size() / nu; ++k)
+    for (size_t j = 0; j < nu; ++j) V[k * nu + j] = V[(k + 1) * nu + j];
+  const auto u_next = a.compute(x);
+  const std::vector<float> S_next = a.diagnostics().cost;
+  // A fresh controller restarted there repeats that iteration exactly.
+  Controller b = Controller::from_toml(bicycle_config(1));
+  b.restart(V, next);
+  CHECK(b.iteration() == next);
+  CHECK(b.compute(x) == u_next);
+  CHECK(b.diagnostics().cost == S_next);
+  // The iteration number picks the random numbers: the same V at iteration 0 samples others.
+  b.restart(V, 0);
+  b.compute(x);
+  CHECK(b.diagnostics().cost != S_next);
+  CHECK_THROWS_AS(b.restart(std::vector<float>(V.size() + 1, 0.f), 0), std::invalid_argument);
+}
+
 TEST_CASE("a non-finite state is refused; diverging samples never produce a NaN control") {
   Controller c = Controller::from_toml(lq_config(64, 0.5f));
   CHECK_THROWS_WITH_AS(c.compute(std::vector<float>{NAN, 0, 0, 0}),
