@@ -61,18 +61,6 @@ void write_samples(Controller& c, std::vector<Controller>& probes, const std::st
   }
 }
 
-// The mean sequence the next iteration starts from: V+ shifted by one step, its last control
-// repeated (both backends' warm start). A probe checks that it saw the same S, so a change of
-// that rule shows up as an error here, not as a silently different comparison.
-std::vector<float> next_mean_sequence(Controller& c) {
-  std::vector<float> v = c.diagnostics().mean_sequence;
-  if (!c.config().settings.shift) return v;
-  const size_t nu = static_cast<size_t>(c.control_dim()), K = v.size() / nu;
-  for (size_t k = 0; k + 1 < K; ++k)
-    for (size_t j = 0; j < nu; ++j) v[k * nu + j] = v[(k + 1) * nu + j];
-  return v;
-}
-
 // The config with --set (and a probe's override) applied, then the command's options. With
 // overrides, a copy of the config in the temp folder: removed once loaded (kept where it does
 // not load, for the message that names it).
@@ -152,7 +140,7 @@ int cmd_bench(const BenchOptions& o) {
   const int total = o.warmup + o.iterations;
   std::vector<float> V_last;  // the last iteration's starting mean sequence, for --probe
   for (int i = 0; i < total; ++i) {
-    if (!o.probes.empty() && i == total - 1 && i > 0) V_last = next_mean_sequence(c);
+    if (!o.probes.empty() && i == total - 1) V_last = c.mean_sequence();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<float> u = c.compute(x);
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -169,15 +157,7 @@ int cmd_bench(const BenchOptions& o) {
              q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
   std::vector<Controller> probes;
-  if (!o.probes.empty()) {
-    if (V_last.empty()) {  // a single iteration: it started from the config's initial mean
-      const auto& st = c.config().settings;
-      const size_t nu = static_cast<size_t>(c.control_dim());
-      V_last.resize(static_cast<size_t>(st.horizon) * nu);
-      for (size_t k = 0; k < V_last.size(); ++k) V_last[k] = st.u_init[k % nu];
-    }
-    probes = run_probes(o, c, V_last, c.iteration() - 1, x);
-  }
+  if (!o.probes.empty()) probes = run_probes(o, c, V_last, c.iteration() - 1, x);
   if (o.diagnostics) {
     print_filter(c);
     for (size_t p = 0; p < probes.size(); ++p) print_filter(probes[p], fmt::format("probe {} ({})", p + 1, o.probes[p]));

@@ -265,6 +265,12 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(driver().cuMemcpyHtoD(d_V_.get(), v.data(), v.size() * 4));
   }
 
+  std::vector<float> mean_sequence() const override {  // the kernel shifted d_V_ already
+    std::vector<float> v(static_cast<size_t>(set_.K) * c_.control_dim());
+    RAMPPI_CU(driver().cuMemcpyDtoH(v.data(), d_V_.get(), v.size() * 4));
+    return v;
+  }
+
   void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) override {
     const Driver& d = driver();
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));

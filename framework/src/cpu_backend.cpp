@@ -79,6 +79,7 @@ class CpuBackend final : public Backend {
   std::string name() const override { return "cpu"; }
 
   void reset(std::span<const float> v) override { std::copy(v.begin(), v.end(), V_.begin()); }
+  std::vector<float> mean_sequence() const override { return V_; }
 
   void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) override {
     iteration_ = iteration;

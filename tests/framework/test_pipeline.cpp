@@ -282,11 +282,13 @@ TEST_CASE("restart(V, i) goes on from V with iteration i's random numbers") {
   Controller a = Controller::from_toml(bicycle_config(1));
   for (int it = 0; it < 3; ++it) a.compute(x);
   const unsigned next = a.iteration();
-  // V for the next iteration: V+ of the last one, shifted by a step, its last control repeated.
+  // V for the next iteration: V+ of the last one, shifted by a step, its last control repeated;
+  // mean_sequence() reports it.
   std::vector<float> V = a.diagnostics().mean_sequence;
   const size_t nu = static_cast<size_t>(a.control_dim());
   for (size_t k = 0; k + 1 < V.size() / nu; ++k)
     for (size_t j = 0; j < nu; ++j) V[k * nu + j] = V[(k + 1) * nu + j];
+  CHECK(a.mean_sequence() == V);
   const auto u_next = a.compute(x);
   const std::vector<float> S_next = a.diagnostics().cost;
   // A fresh controller restarted there repeats that iteration exactly.

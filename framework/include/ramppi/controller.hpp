@@ -32,6 +32,8 @@ class Backend {
  public:
   virtual ~Backend() = default;
   virtual void reset(std::span<const float> mean_sequence) = 0;
+  // V, [K][nu]: the mean sequence the next iteration samples around (after the warm-start shift).
+  virtual std::vector<float> mean_sequence() const = 0;
   // One iteration from state x0: writes v0+ into u0 and shifts V (warm start) if configured.
   virtual void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) = 0;
   // Copies the last iteration's diagnostics (may cost a device-to-host transfer).
@@ -69,6 +71,9 @@ class Controller {
   // controller whose config differs only in its risk stage sees the same samples and
   // disturbances (ramppi bench --probe). Throws std::invalid_argument for a wrong size.
   void restart(std::span<const float> mean_sequence, unsigned iteration);
+  // V, [K][nu]: what the next compute() samples around; with iteration(), what restart() takes
+  // to repeat that compute() in another controller.
+  std::vector<float> mean_sequence() const { return backend_->mean_sequence(); }
 
   const Diagnostics& diagnostics();  // of the last compute()
   const ControllerConfig& config() const { return *config_; }
