@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <map>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,6 +42,14 @@ std::string slurp(const fs::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// The number after "key": in a summary.json text; the test fails where the key is missing.
+double json_number(const std::string& json, const std::string& key) {
+  const std::string tag = "\"" + key + "\": ";
+  const auto at = json.find(tag);
+  REQUIRE_MESSAGE(at != std::string::npos, key);
+  return std::atof(json.c_str() + at + tag.size());
 }
 
 fs::path scratch(const std::string& name) {
@@ -123,9 +133,7 @@ TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log
                           "\"progress_jumps\""})
     CHECK_MESSAGE(s.find(key) != std::string::npos, key);
   // The oval is about 7.7 m long and the car drives at most 2 m/s: a lap takes > 3.8 s.
-  const auto at = s.find("\"lap_time_mean_s\": ");
-  REQUIRE(at != std::string::npos);
-  const double lap = std::atof(s.c_str() + at + 19);
+  const double lap = json_number(s, "lap_time_mean_s");
   CHECK(lap > 3.8);
   CHECK(lap < 30.0);
   const std::string log = slurp(d / "out" / "log.csv");
@@ -544,12 +552,12 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
                                    (d / "study.toml").string(), (d / "out").string()));
   INFO(st.out);
   REQUIRE(st.code == 0);
+  const char* seeds[] = {"seed-1", "seed-2"};
+  std::map<std::string, std::string> summary;
   long scored = 0;
-  for (const char* seed : {"seed-1", "seed-2"}) {
-    const std::string s = slurp(d / "out" / "points" / seed / "summary.json");
-    const auto at = s.find("\"scored_obstacle_collisions\": ");
-    REQUIRE(at != std::string::npos);
-    scored += std::atol(s.c_str() + at + 30);
+  for (const char* seed : seeds) {
+    summary[seed] = slurp(d / "out" / "points" / seed / "summary.json");
+    scored += std::lround(json_number(summary[seed], "scored_obstacle_collisions"));
   }
   REQUIRE(scored > 0);  // else the test checks nothing
   const Result r = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR,
@@ -588,12 +596,7 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
   const Result pr = sh(fmt::format("python3 {}/tools/partial_runs.py {}", RAMPPI_SOURCE_DIR, (d / "out").string()));
   INFO(pr.out);
   REQUIRE(pr.code == 0);
-  for (const char* seed : {"seed-1", "seed-2"}) {
-    const std::string s = slurp(d / "out" / "points" / seed / "summary.json");
-    const auto at = s.find("\"scored_obstacle_collisions\": ");
-    const auto lt = s.find("\"lap_time_mean_s\": ");
-    REQUIRE(at != std::string::npos);
-    REQUIRE(lt != std::string::npos);
+  for (const char* seed : seeds) {
     const auto line = pr.out.find(std::string("\n") + seed);
     REQUIRE(line != std::string::npos);
     char done[8] = {};
@@ -603,8 +606,8 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
                         &entries, &per, &exits, &lap_s) == 6);
     CHECK(std::string(done) == "yes");
     CHECK(laps == 1);
-    CHECK(entries == std::atol(s.c_str() + at + 30));
-    CHECK(lap_s == doctest::Approx(std::atof(s.c_str() + lt + 19)).epsilon(0.01));
+    CHECK(entries == std::lround(json_number(summary[seed], "scored_obstacle_collisions")));
+    CHECK(lap_s == doctest::Approx(json_number(summary[seed], "lap_time_mean_s")).epsilon(0.01));
   }
   // Not a study folder: a message and a non-zero exit.
   const Result bad = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
