@@ -10,7 +10,6 @@ scored_obstacle_collisions (about 75 % at log_every = 4); compare points logged 
 
   tools/partial_runs.py STUDY_DIR [STUDY_DIR ...]
 """
-import csv
 import os
 import sys
 
@@ -19,27 +18,16 @@ import run_logs  # noqa: E402
 
 
 def score(run_dir):
-    warm = run_logs.warmup_laps(run_dir)
-    with open(os.path.join(run_dir, "log.csv"), newline="") as f:
-        rows = [(float(r["t"]), int(float(r["lap"])), float(r["in_obstacle"]) != 0,
-                 float(r["off_track"]) != 0) for r in csv.DictReader(f)]
-    if not rows:
+    steps = list(run_logs.log_steps(run_dir))
+    if not steps:
         return 0, 0, 0, float("nan")
-    last = rows[-1][1]  # the lap in progress when the log ends: not complete
-    entries = exits = 0
-    inside = off = False
-    t_first = t_last = None
-    for t, lap, now_in, now_off in rows:
-        if warm <= lap < last:
-            entries += now_in and not inside
-            exits += now_off and not off
-            if t_first is None:
-                t_first = t
-        if lap == last and t_last is None:
-            t_last = t
-        inside, off = now_in, now_off
-    laps = max(0, last - warm)
-    lap_s = (t_last - t_first) / laps if laps > 0 and t_first is not None and t_last is not None else float("nan")
+    last = steps[-1].lap  # the lap in progress when the log ends: not complete
+    done = [s for s in steps if s.scored and s.lap < last]
+    laps = len({s.lap for s in done})
+    entries = sum(s.entered for s in done)
+    exits = sum(s.exited for s in done)
+    t_last = next(s.t for s in steps if s.lap == last)
+    lap_s = (t_last - done[0].t) / laps if laps > 0 else float("nan")
     return laps, entries, exits, lap_s
 
 

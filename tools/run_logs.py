@@ -1,4 +1,5 @@
 """Reading a run folder (`ramppi run --out`, or a study's points/<id>/): shared by the tools."""
+import collections
 import csv
 import os
 
@@ -13,17 +14,28 @@ def warmup_laps(run_dir):
         return 1
 
 
-def steps(run_dir):
-    """The logged plant steps of a run folder's log.csv, in order, as (x, y, lap, scored,
-    entered): the position (the log's 2nd and 3rd columns, the plant's x and y for every
-    dynamics plugin), the lap, whether the lap is scored (lap >= run.warmup_laps), and whether
-    this step entered an obstacle (in_obstacle = 1 after a logged step with 0)."""
+Step = collections.namedtuple("Step", "t x y lap scored entered exited")
+
+
+def log_steps(run_dir):
+    """The logged plant steps of a run folder's log.csv, in order, as Steps: the time t, the
+    position (the log's 2nd and 3rd columns, the plant's x and y for every dynamics plugin), the
+    lap, whether the lap is scored (lap >= run.warmup_laps), whether this step entered an
+    obstacle (in_obstacle = 1 after a logged step with 0) and whether it left the track
+    (off_track = 1 after a logged step with 0)."""
     warm = warmup_laps(run_dir)
-    inside = False
+    inside = off = False
     with open(os.path.join(run_dir, "log.csv"), newline="") as f:
         for row in csv.DictReader(f):
             values = list(row.values())
             lap = int(float(row["lap"]))
-            now = float(row["in_obstacle"]) != 0
-            yield float(values[1]), float(values[2]), lap, lap >= warm, now and not inside
-            inside = now
+            now_in, now_off = float(row["in_obstacle"]) != 0, float(row["off_track"]) != 0
+            yield Step(float(row["t"]), float(values[1]), float(values[2]), lap, lap >= warm,
+                       now_in and not inside, now_off and not off)
+            inside, off = now_in, now_off
+
+
+def steps(run_dir):
+    """log_steps as (x, y, lap, scored, entered) tuples."""
+    for s in log_steps(run_dir):
+        yield s.x, s.y, s.lap, s.scored, s.entered
