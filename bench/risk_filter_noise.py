@@ -7,27 +7,13 @@ import math
 import os
 import sys
 
+from rank_stats import spearman
+
 
 def load(path):
     rows = list(csv.DictReader(open(path)))
     return ([float(r["cost"]) for r in rows], [float(r["risk"]) for r in rows],
             [float(r["weight"]) for r in rows])
-
-
-def ranks(v):
-    order = sorted(range(len(v)), key=lambda i: v[i])
-    r = [0] * len(v)
-    for k, i in enumerate(order):
-        r[i] = k
-    return r
-
-
-def pearson(a, b):
-    n = len(a)
-    ma, mb = sum(a) / n, sum(b) / n
-    sa = math.sqrt(sum((x - ma) ** 2 for x in a))
-    sb = math.sqrt(sum((y - mb) ** 2 for y in b))
-    return sum((x - ma) * (y - mb) for x, y in zip(a, b)) / (sa * sb) if sa > 0 and sb > 0 else float("nan")
 
 
 def main(folder, n):
@@ -44,7 +30,7 @@ def main(folder, n):
         tv = 0.5 * sum(abs(a - b) for a, b in zip(w1, w2))
         ess = lambda w: 1.0 / sum(x * x for x in w)
         name = os.path.basename(small)[: -len(f"_n{n}.csv")].replace("_", " ")
-        print(f"{name} | {pearson(ranks(r1), ranks(r2)):.4f} | {100 * rms / mean:.2f} % (rms {rms:.3g}, "
+        print(f"{name} | {spearman(r1, r2):.4f} | {100 * rms / mean:.2f} % (rms {rms:.3g}, "
               f"mean {mean:.3g}) | {tv:.3f} | {ess(w1):.2f} | {ess(w2):.2f}")
 
 

@@ -14,32 +14,7 @@ import re
 import statistics
 import sys
 
-
-def ranks(x):
-    """Average ranks (ties share the mean of their positions)."""
-    order = sorted(range(len(x)), key=lambda i: x[i])
-    r = [0.0] * len(x)
-    i = 0
-    while i < len(x):
-        j = i
-        while j + 1 < len(x) and x[order[j + 1]] == x[order[i]]:
-            j += 1
-        for k in order[i:j + 1]:
-            r[k] = (i + j) / 2.0
-        i = j + 1
-    return r
-
-
-def pearson(a, b):
-    ma, mb = statistics.fmean(a), statistics.fmean(b)
-    sab = sum((x - ma) * (y - mb) for x, y in zip(a, b))
-    saa = sum((x - ma) ** 2 for x in a)
-    sbb = sum((y - mb) ** 2 for y in b)
-    return sab / (saa * sbb) ** 0.5 if saa > 0 and sbb > 0 else float("nan")
-
-
-def spearman(a, b):
-    return pearson(ranks(a), ranks(b))
+from rank_stats import spearman
 
 
 def dot(a, b):
