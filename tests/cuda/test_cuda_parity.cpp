@@ -208,3 +208,44 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
   else
     unsetenv("RAMPPI_CUDA_RISK_LAYOUT");
 }
+
+// Controller::mean_sequence() and restart(V, i) on the CUDA backend (what `ramppi bench
+// --probe` stands on): after an iteration the device's V is the CPU's shifted V+, and a fresh
+// CUDA controller restarted there repeats the next iteration.
+TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  const std::string text = ramppi::test::cuda_configs().front().second;
+  auto a = ramppi::parse_controller_config(text, "cpu");
+  auto b = ramppi::parse_controller_config(text, "cuda");
+  b.settings.backend = "cuda";
+  ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
+  const std::vector<float> x = {0, 0, 0, 0};
+  for (int it = 0; it < 3; ++it) {
+    cpu.compute(x);
+    gpu.compute(x);
+  }
+  const auto Vc = cpu.mean_sequence(), Vg = gpu.mean_sequence();
+  REQUIRE(Vc.size() == Vg.size());
+  float dV = 0;
+  for (size_t i = 0; i < Vc.size(); ++i) dV = std::max(dV, std::abs(Vc[i] - Vg[i]));
+  MESSAGE("max |V_cpu - V_cuda| after 3 iterations: " << dV);
+  CHECK(dV <= 1e-3f);
+  const unsigned next = gpu.iteration();
+  const auto u_next = gpu.compute(x);
+  const std::vector<float> S_next = gpu.diagnostics().cost;
+  auto c = ramppi::parse_controller_config(text, "cuda-restart");
+  c.settings.backend = "cuda";
+  ramppi::Controller fresh(std::move(c));
+  fresh.restart(Vg, next);
+  const auto u_again = fresh.compute(x);
+  for (size_t j = 0; j < u_next.size(); ++j) CHECK(u_again[j] == doctest::Approx(u_next[j]).epsilon(1e-6));
+  const auto& S_again = fresh.diagnostics().cost;
+  REQUIRE(S_again.size() == S_next.size());
+  float dS = 0;
+  for (size_t m = 0; m < S_next.size(); ++m) dS = std::max(dS, rel(S_next[m], S_again[m]));
+  CHECK(dS <= 1e-6f);
+}
