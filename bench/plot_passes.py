@@ -12,19 +12,19 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
 from plot import draw_world, plt  # noqa: E402
-from run_logs import steps  # noqa: E402
+from run_logs import log_steps  # noqa: E402
 
 
 def laps_and_entries(run):
     """Per scored lap, its (xs, ys); and the positions where the car entered an obstacle."""
     laps, entries = {}, []
-    for x, y, lap, scored, entered in steps(run):
-        if scored:
-            xs, ys = laps.setdefault(lap, ([], []))
-            xs.append(x)
-            ys.append(y)
-            if entered:
-                entries.append((x, y))
+    for s in log_steps(run):
+        if s.scored:
+            xs, ys = laps.setdefault(s.lap, ([], []))
+            xs.append(s.x)
+            ys.append(s.y)
+            if s.entered:
+                entries.append((s.x, s.y))
     return laps, entries
 
 

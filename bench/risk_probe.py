@@ -27,7 +27,9 @@ def main(files):
           f"{'ESS a0.5':>8} {'a0.9':>6}")
     totals = {0.5: [], 0.9: []}
     # stateI.csv: in the order of I (the line of the states file), whatever order they came in
-    number = lambda f: int(re.search(r"(\d+)\.csv$", f).group(1)) if re.search(r"(\d+)\.csv$", f) else 0
+    def number(f):
+        m = re.search(r"(\d+)\.csv$", f)
+        return int(m.group(1)) if m else 0
     for f in sorted(files, key=number):
         i = number(f)
         rows = list(csv.DictReader(open(f)))

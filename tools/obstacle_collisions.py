@@ -7,7 +7,7 @@ and (--sides) on which side of each obstacle the car passed and hit it.
 Reads points/<id>/log.csv, world.json and config.toml of each study folder (`ramppi study
 --out DIR`). An entry is a logged step with in_obstacle = 1 after one with 0, in a scored lap
 (lap >= run.warmup_laps); it is put on the obstacle whose edge is nearest to the logged
-position, the one the car is most inside (tools/run_logs.py reads the steps). Seeds
+position, the one the car is most inside (tools/run_logs.log_steps reads the steps). Seeds
 of a point are summed (the id without its "_seed-N"; "(all)" for a study without axes). The log
 holds every run.log_every-th plant step: with log_every = 1 the counts add up to summary.json's
 scored_obstacle_collisions; with log_every > 1 entries shorter than that many steps are missed,
@@ -25,7 +25,7 @@ import re
 import sys
 from collections import OrderedDict
 
-from run_logs import steps
+from run_logs import log_steps
 
 NEAR_M = 0.25  # a lap "passes" an obstacle where it comes this close to its edge
 
@@ -69,12 +69,13 @@ def analyse(point_dir, sides):
     counts = [0] * n
     hit_side = [{"left": 0, "right": 0} for _ in range(n)]
     closest = {}  # (lap, obstacle) -> (distance to the edge, side)
-    for x, y, lap, scored, entered in steps(point_dir):
-        if not (scored and n):
+    for s in log_steps(point_dir):
+        if not (s.scored and n):
             continue
+        x, y, lap = s.x, s.y, s.lap
         gaps = [math.hypot(x - o[0], y - o[1]) - o[2] for o in obstacles]
         k = min(range(n), key=lambda i: gaps[i])
-        if entered:
+        if s.entered:
             counts[k] += 1
             if track:
                 hit_side[k][side_of(obstacles[k], tangents[k], x, y)] += 1

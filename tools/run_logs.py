@@ -34,8 +34,3 @@ def log_steps(run_dir):
                        now_in and not inside, now_off and not off)
             inside, off = now_in, now_off
 
-
-def steps(run_dir):
-    """log_steps as (x, y, lap, scored, entered) tuples."""
-    for s in log_steps(run_dir):
-        yield s.x, s.y, s.lap, s.scored, s.entered

@@ -47,9 +47,7 @@ void Controller::reset() {
   std::vector<float> v(static_cast<size_t>(s.horizon) * control_dim());
   for (int k = 0; k < s.horizon; ++k)
     for (int j = 0; j < control_dim(); ++j) v[k * control_dim() + j] = s.u_init[j];
-  backend_->reset(v);
-  iteration_ = 0;
-  diag_fresh_ = false;
+  restart(v, 0);
 }
 
 void Controller::restart(std::span<const float> mean_sequence, unsigned iteration) {
