@@ -1,0 +1,7 @@
+# The pinned outputs (pinned_outputs.py): a CPU run, a short study, bench diagnostics and the
+# plot inputs, compared number for number with expected/outputs.txt.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME regression_pinned_outputs
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pinned_outputs.py
+          $<TARGET_FILE:ramppi_cli> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pinned)
+set_tests_properties(regression_pinned_outputs PROPERTIES ENVIRONMENT "RAMPPI_PLUGIN_PATH=" TIMEOUT 600)
