@@ -1,12 +1,13 @@
 # Install rules and the CMake package (find_package(ramppi)) for the build and install trees.
 include(CMakePackageConfigHelpers)
 
-install(TARGETS ramppi_sdk ramppi_framework EXPORT ramppiTargets
+install(TARGETS ramppi_sdk ramppi_framework ramppi_sim ramppi_study EXPORT ramppiTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS ramppi_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY framework/include/ramppi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY framework/include/ramppi framework/sim/include/ramppi framework/study/include/ramppi
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ramppi/configs)
 
 set(cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/ramppi)

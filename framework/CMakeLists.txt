@@ -7,7 +7,8 @@ target_include_directories(ramppi_sdk INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(ramppi_sdk INTERFACE cxx_std_17)
 
-# ramppi::framework — config, plugin host, pipeline, CPU backend, simulator. Links no plugin.
+# ramppi::framework — what an application that embeds a controller links: config, plugin host,
+# controller, CPU backend (and the CUDA backend's loader). Links no plugin, no simulation.
 file(GLOB framework_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(ramppi_framework SHARED ${framework_sources})
 add_library(ramppi::framework ALIAS ramppi_framework)
@@ -18,8 +19,9 @@ target_include_directories(ramppi_framework PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ramppi_framework
-  PUBLIC ramppi_sdk Threads::Threads
-  PRIVATE Eigen3::Eigen fmt::fmt PkgConfig::TOMLPP Boost::headers ${CMAKE_DL_LIBS})
+  PUBLIC ramppi_sdk Threads::Threads PkgConfig::TOMLPP
+  PRIVATE Eigen3::Eigen fmt::fmt Boost::headers ${CMAKE_DL_LIBS})
+target_compile_features(ramppi_framework PUBLIC cxx_std_20)
 target_compile_definitions(ramppi_framework PRIVATE
   BOOST_DLL_USE_STD_FS
   RAMPPI_BUILD_PLUGIN_DIR="${RAMPPI_BUILD_PLUGIN_DIR}"
@@ -29,11 +31,16 @@ target_compile_definitions(ramppi_framework PRIVATE
   RAMPPI_VERSION="${PROJECT_VERSION}")
 target_compile_options(ramppi_framework PRIVATE -Wall -Wextra)
 
+# ramppi::sim — the closed-loop simulation: tracks, obstacles, the plant loop and its scoring.
+add_subdirectory(sim)
+# ramppi::study — studies: study files, points, the runner, results.csv and their aggregation.
+add_subdirectory(study)
+
 # The `ramppi` command line tool.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(ramppi_cli ${cli_sources})
 set_target_properties(ramppi_cli PROPERTIES OUTPUT_NAME ramppi RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(ramppi_cli PRIVATE ramppi_framework fmt::fmt)
+target_link_libraries(ramppi_cli PRIVATE ramppi_framework ramppi_sim ramppi_study fmt::fmt PkgConfig::TOMLPP)
 target_include_directories(ramppi_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_compile_options(ramppi_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(ramppi_cli PRIVATE RAMPPI_CLI_VERSION="${PROJECT_VERSION}")

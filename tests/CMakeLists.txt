@@ -3,7 +3,7 @@
 find_package(doctest REQUIRED)
 
 add_library(ramppi_test_main STATIC main.cpp)
-target_link_libraries(ramppi_test_main PUBLIC doctest::doctest ramppi::framework Eigen3::Eigen fmt::fmt)
+target_link_libraries(ramppi_test_main PUBLIC doctest::doctest ramppi::framework ramppi::sim ramppi::study Eigen3::Eigen fmt::fmt)
 target_compile_definitions(ramppi_test_main PUBLIC
   RAMPPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RAMPPI_BINARY_DIR="${PROJECT_BINARY_DIR}"

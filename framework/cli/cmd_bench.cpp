@@ -10,7 +10,8 @@
 #include "ramppi/config.hpp"
 #include "ramppi/controller.hpp"
 #include "ramppi/error.hpp"
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
+#include "ramppi/sim/statistics.hpp"
 
 namespace ramppi::cli {
 
@@ -22,16 +23,15 @@ void print_filter(Controller& c, const std::string& label = "risk filter") {
   const Diagnostics& d = c.diagnostics();
   const int M = static_cast<int>(d.risk.size());
   if (M == 0) return;
-  std::vector<float> rho = d.risk;
-  std::sort(rho.begin(), rho.end());
-  auto q = [&](double f) { return rho[std::min(rho.size() - 1, static_cast<size_t>(f * (rho.size() - 1) + 0.5))]; };
+  const std::vector<float>& rho = d.risk;
+  auto q = [&](double f) { return quantile(rho, f); };
   double w2 = 0;
   for (float w : d.weights) w2 += static_cast<double>(w) * w;
   const auto& r = c.config().risk;
   if (r.enabled)
     fmt::print("  {}: {} of {} samples penalised ({:.1f} %, rho > C_u = {}); rho min {:.4g}, "
                "median {:.4g}, p90 {:.4g}, max {:.4g}; ",
-               label, d.penalised, M, 100.0 * d.penalised / M, r.bound, rho.front(), q(0.5), q(0.9), rho.back());
+               label, d.penalised, M, 100.0 * d.penalised / M, r.bound, q(0.0), q(0.5), q(0.9), q(1.0));
   else
     fmt::print("  {}: no risk stage; ", label);
   fmt::print("effective sample size {:.1f} of {}\n", w2 > 0 ? 1.0 / w2 : 0.0, M);
@@ -146,15 +146,14 @@ int cmd_bench(const BenchOptions& o) {
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (i >= o.warmup) ms.push_back(dt);
   }
-  std::sort(ms.begin(), ms.end());
-  auto q = [&](double f) { return ms[std::min(ms.size() - 1, static_cast<size_t>(f * (ms.size() - 1) + 0.5))]; };
+  auto q = [&](double f) { return quantile(ms, f); };
   const auto& s = c.config().settings;
   const int N = c.config().risk.enabled ? s.rollouts : 0;
   fmt::print("{}: backend {}, M {} x N {} x K {} ({} trajectories), {} iterations after {} warm-up\n",
              o.config, c.backend().name(), s.samples, N, s.horizon,
              static_cast<long long>(s.samples) * std::max(1, N), ms.size(), o.warmup);
   fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
-             q(0.5), q(0.1), q(0.9), ms.front(), ms.back(), 1000.0 / q(0.5));
+             q(0.5), q(0.1), q(0.9), q(0.0), q(1.0), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
   std::vector<Controller> probes;
   if (!o.probes.empty()) probes = run_probes(o, c, V_last, c.iteration() - 1, x);

@@ -7,7 +7,8 @@
 #include "commands.hpp"
 #include "ramppi/config.hpp"
 #include "ramppi/error.hpp"
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
+#include "ramppi/study/run_writer.hpp"
 
 namespace ramppi::cli {
 
@@ -21,47 +22,25 @@ int cmd_run(const RunOptions& o) {
   if (o.duration_s > 0) sc.run.duration_s = static_cast<float>(o.duration_s);
   if (o.laps >= 0) sc.run.laps = o.laps;
   Controller controller(std::move(cc));
-  std::filesystem::create_directories(o.out);
-  const std::string log_path = (std::filesystem::path(o.out) / "log.csv").string();
-  std::ofstream log(log_path);
-  if (!log) throw std::runtime_error(fmt::format("cannot write {}: check the --out folder", log_path));
-  const auto& dyn = *controller.config().dynamics.descriptor().dynamics;
-  auto names = [](std::string s) {
-    std::string o;
-    for (char ch : s) o += ch;
-    return o;
-  };
-  log << "t," << names(dyn.state_names) << ',' << names(dyn.control_names)
-      << ",in_obstacle,off_track,lap\n";
-  Simulator sim(controller, sc);
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
-  RunSummary s = sim.run(
-      [&](const StepRecord& r) {
-        log << fmt::format("{:.3f}", r.t);
-        for (float v : r.x) log << fmt::format(",{:.6g}", v);
-        for (float v : r.u) log << fmt::format(",{:.6g}", v);
-        log << ',' << r.in_obstacle << ',' << r.off_track << ',' << r.lap << '\n';
-      },
-      [&](const RunSummary& p) {
-        if (!bar) return;
-        const int target = sc.run.laps;
-        const float frac = target > 0 ? static_cast<float>(p.laps) / target : p.sim_time_s / sc.run.duration_s;
-        const int filled = static_cast<int>(frac * 30);
-        fmt::print(stderr, "\r[{:<30}] t {:6.1f} s  laps {:3d}{}  collisions {:4d}  {:6.0f} it/s ",
-                   std::string(std::max(0, std::min(30, filled)), '#'), p.sim_time_s, p.laps,
-                   target > 0 ? fmt::format("/{}", target) : "",
-                   p.obstacle_collisions + p.boundary_violations,
-                   p.iteration_ms_median > 0 ? 1000.0 / p.iteration_ms_median : 0.0);
-      });
+  RunSummary s = run_to_folder(controller, sc, config.string(), o.out, true, [&](const RunSummary& p) {
+    if (!bar) return;
+    const int target = sc.run.laps;
+    const float frac = target > 0 ? static_cast<float>(p.laps) / target : p.sim_time_s / sc.run.duration_s;
+    const int filled = static_cast<int>(frac * 30);
+    fmt::print(stderr, "\r[{:<30}] t {:6.1f} s  laps {:3d}{}  collisions {:4d}  {:6.0f} it/s ",
+               std::string(std::max(0, std::min(30, filled)), '#'), p.sim_time_s, p.laps,
+               target > 0 ? fmt::format("/{}", target) : "", p.obstacle_collisions + p.boundary_violations,
+               p.iteration_ms_median > 0 ? 1000.0 / p.iteration_ms_median : 0.0);
+  });
   if (bar) fmt::print(stderr, "\n");
-  std::ofstream(std::filesystem::path(o.out) / "summary.json") << summary_json(s, config.string());
   fmt::print("{}: {} s simulated, {} scored laps, lap {:.3f} +- {:.3f} s, {:.3f} collisions/lap "
              "({} obstacle entries, {} boundary exits), iteration {:.3f} ms{}{}\n",
              o.config, s.sim_time_s, s.laps, s.lap_time_mean_s, s.lap_time_std_s,
              s.collisions_per_lap, s.obstacle_collisions, s.boundary_violations,
              s.iteration_ms_median, s.goal_reached ? fmt::format(", goal reached at {:.2f} s", s.goal_time_s) : "",
              s.failed ? ", FAILED: " + s.failure : "");
-  fmt::print("wrote {}/summary.json and {}\n", o.out, log_path);
+  fmt::print("wrote {0}/summary.json, {0}/log.csv and {0}/world.json\n", o.out);
   return s.failed ? 5 : 0;
 }
 

@@ -8,9 +8,10 @@
 #include <regex>
 #include <sstream>
 
+#include "ramppi/sim/world.hpp"
 #include "commands.hpp"
 #include "ramppi/config.hpp"
-#include "ramppi/study.hpp"
+#include "ramppi/study/study.hpp"
 
 namespace fs = std::filesystem;
 
@@ -74,15 +75,6 @@ int cmd_plot(const std::string& dir) {
     throw std::runtime_error(fmt::format(
         "{} has neither results.csv (a study) nor log.csv (a run): give the --out folder of "
         "`ramppi study` or `ramppi run`", dir));
-  // A run folder of `ramppi run` has no world.json: write it from the config it names.
-  if (fs::exists(d / "log.csv") && !fs::exists(d / "world.json") && fs::exists(d / "summary.json")) {
-    std::smatch m;
-    const std::string s = slurp(d / "summary.json");
-    if (std::regex_search(s, m, std::regex("\"config\": \"([^\"]*)\""))) {
-      ControllerConfig cc = load_controller_config(m[1].str());
-      std::ofstream(d / "world.json") << world_json(*cc.world);
-    }
-  }
   const fs::path script = find_plot_script();
   if (script.empty())
     throw std::runtime_error("cannot find tools/plot.py: set RAMPPI_PLOT_SCRIPT to its path");

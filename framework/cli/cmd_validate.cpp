@@ -1,13 +1,14 @@
 #include <fmt/format.h>
 
+#include "ramppi/sim/world.hpp"
 #include "commands.hpp"
 #include "ramppi/config.hpp"
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
 
 namespace ramppi::cli {
 
 int cmd_validate(const std::string& file) {
-  ControllerConfig c = load_controller_config(file);
+  ControllerConfig c = load_world_config(file);
   load_simulation_config(file, c);
   const auto& s = c.settings;
   const bool risk = c.risk.enabled;
@@ -28,8 +29,8 @@ int cmd_validate(const std::string& file) {
                c.risk.penalty, c.risk.variance_scale, c.disturbance.noise.name());
   else if (c.risk_metric.params_size() > 0 && s.rollouts == 0)
     fmt::print("  note: a risk plugin is named but rollouts = 0: plain MPPI\n");
-  if (c.world->track || c.world->n_obstacles())
-    fmt::print("  world: {}, {} obstacles\n", c.world->track ? "track" : "no track", c.world->n_obstacles());
+  if (track_of(*c.world) || c.world->n_obstacles())
+    fmt::print("  world: {}, {} obstacles\n", track_of(*c.world) ? "track" : "no track", c.world->n_obstacles());
   return 0;
 }
 

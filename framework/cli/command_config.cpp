@@ -3,6 +3,7 @@
 // --set they are about.
 #include <fmt/format.h>
 
+#include "ramppi/sim/world.hpp"
 #include "commands.hpp"
 #include "ramppi/error.hpp"
 
@@ -14,7 +15,7 @@ CommandConfig load_command_config(const std::string& config, const std::vector<s
   CommandConfig c;
   c.path = config_with_overrides(config, sets, out_file);
   try {
-    c.controller = load_controller_config(c.path);
+    c.controller = load_world_config(c.path);
     if (!backend.empty()) {
       if (backend != "cpu" && backend != "cuda")
         throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", backend));

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "ramppi/config.hpp"
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
 
 namespace ramppi::cli {
 

@@ -20,7 +20,7 @@
 #include "jit.hpp"
 #include "kernel_source.hpp"
 #include "ramppi/controller.hpp"
-#include "ramppi/track.hpp"
+#include "ramppi/world_data.hpp"
 
 namespace ramppi::cuda {
 

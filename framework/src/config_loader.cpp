@@ -8,9 +8,8 @@
 #include <sstream>
 
 #include "ramppi/config.hpp"
-#include "disturbance_reader.hpp"
-#include "toml_reader.hpp"
-#include "world_loader.hpp"
+#include "ramppi/config_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -21,8 +20,8 @@ using detail::TableReader;
 namespace {
 
 const std::vector<std::string> kTopLevelKeys = {
-    "plugin_path", "controller", "dynamics", "cost", "terminal_cost", "risk_cost",
-    "disturbance", "world", "plant", "run"};
+    "plugin_path", "controller", "dynamics",   "cost", "terminal_cost",
+    "risk_cost",   "disturbance", "world"};
 
 // One [[cost]]-style entry: plugin name, weight, then the plugin's own keys.
 CostTerm read_cost(const toml::table& t, const std::string& file, const std::string& path,
@@ -166,7 +165,8 @@ void read_controller(TableReader& r, ControllerConfig& c) {
 }  // namespace
 
 ControllerConfig parse_controller_config(std::string_view text, const std::string& source,
-                                         const fs::path& base_dir) {
+                                         const fs::path& base_dir,
+                                         const ConfigExtensions& extensions) {
   toml::table doc = detail::parse_toml(text, source);
   TableReader top(doc, source, "");
   ControllerConfig c;
@@ -201,8 +201,13 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
   const ValidateContext ctx{c.state_dim(), c.control_dim()};
 
   c.world = std::make_shared<WorldData>();
-  if (const toml::table* w = top.get_table("world"))
-    *c.world = detail::load_world(*w, source, base_dir);
+  if (const toml::table* w = top.get_table("world")) {
+    if (!extensions.read_world)
+      top.fail("world", "this program reads no [world] table: load the config with "
+                        "ramppi::load_world_config (the simulation library, ramppi/sim/world.hpp), "
+                        "or give the controller its world in C++ (ControllerConfig::world)");
+    *c.world = extensions.read_world(*w, source, base_dir);
+  }
 
   const toml::table* ct = top.get_table("controller");
   if (!ct) top.fail_here("the config needs a [controller] table (samples, horizon, control_std, u_min, u_max, ...)");
@@ -227,11 +232,12 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
     top.fail_here("a risk-aware controller needs risk costs: [[cost]] entries or [[risk_cost]]");
 
   top.allow(kTopLevelKeys);
+  top.allow(extensions.other_tables);
   top.finish();
   return c;
 }
 
-ControllerConfig load_controller_config(const fs::path& file) {
+ControllerConfig load_controller_config(const fs::path& file, const ConfigExtensions& extensions) {
   std::ifstream in(file);
   if (!in)
     throw ConfigError(fmt::format("{}: cannot open the config file: check the path", file.string()));
@@ -239,7 +245,7 @@ ControllerConfig load_controller_config(const fs::path& file) {
   ss << in.rdbuf();
   fs::path base = file.parent_path();
   if (base.empty()) base = ".";
-  return parse_controller_config(ss.str(), file.string(), base);
+  return parse_controller_config(ss.str(), file.string(), base, extensions);
 }
 
 }  // namespace ramppi

@@ -1,4 +1,4 @@
-#include "config_overrides.hpp"
+#include "ramppi/config_overrides.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 
 #include "ramppi/config.hpp"
 #include "ramppi/error.hpp"
-#include "toml_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace fs = std::filesystem;
 

@@ -7,12 +7,14 @@
 
 namespace ramppi {
 
-Controller Controller::from_file(const std::filesystem::path& file) {
-  return Controller(load_controller_config(file));
+Controller Controller::from_file(const std::filesystem::path& file,
+                                 const ConfigExtensions& extensions) {
+  return Controller(load_controller_config(file, extensions));
 }
 
-Controller Controller::from_toml(std::string_view text, const std::string& source_name) {
-  return Controller(parse_controller_config(text, source_name));
+Controller Controller::from_toml(std::string_view text, const std::string& source_name,
+                                 const ConfigExtensions& extensions) {
+  return Controller(parse_controller_config(text, source_name, ".", extensions));
 }
 
 Controller::Controller(ControllerConfig config)

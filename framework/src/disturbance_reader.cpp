@@ -1,10 +1,10 @@
-#include "disturbance_reader.hpp"
+#include "ramppi/config_reader.hpp"
+#include "ramppi/config.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "toml_reader.hpp"
 
 namespace ramppi::detail {
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "toml_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace ramppi {
 

@@ -11,7 +11,7 @@
 #include "library_location.hpp"
 #include "param_binding.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
-#include "toml_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "toml_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 #include <fmt/format.h>
 

@@ -2,7 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <ramppi/plugin_host.hpp>
-#include <ramppi/track.hpp>
+#include <ramppi/sim/track.hpp>
 
 #include <vector>
 

@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 #include <fmt/format.h>
 
+#include "ramppi/sim/world.hpp"
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
 
@@ -11,7 +12,7 @@
 TEST_CASE("every shipped plugin's device code compiles into a fused kernel (NVRTC, sm_90)") {
   for (const auto& [name, cfg] : ramppi::test::cuda_configs()) {
     CAPTURE(name);
-    const auto config = ramppi::parse_controller_config(cfg, name, RAMPPI_SOURCE_DIR "/configs");
+    const auto config = ramppi::parse_world_config(cfg, name, RAMPPI_SOURCE_DIR "/configs");
     std::string log;
     CHECK_NOTHROW(log = ramppi::cuda_compile_check(config, "sm_90"));
   }
@@ -24,7 +25,7 @@ TEST_CASE("a JIT compile error names the plugin and shows the compiler's log") {
   REQUIRE(p != std::string::npos);
   cfg.replace(p, 15, "plugin = \"hostonly\"");
   cfg.replace(cfg.find("alpha = 0.7"), 11, "");
-  const auto config = ramppi::parse_controller_config(cfg, "hostonly.toml");
+  const auto config = ramppi::parse_world_config(cfg, "hostonly.toml");
   try {
     ramppi::cuda_compile_check(config, "sm_90");
     FAIL("expected a compile error");

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "ramppi/sim/world.hpp"
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
 
@@ -24,7 +25,7 @@ bool gpu_available(std::string& why) {
   static std::string reason;
   if (state < 0) {
     try {
-      auto cfg = ramppi::parse_controller_config(ramppi::test::cuda_configs().front().second, "probe");
+      auto cfg = ramppi::parse_world_config(ramppi::test::cuda_configs().front().second, "probe");
       cfg.settings.backend = "cuda";
       ramppi::Controller c(std::move(cfg));
       state = 1;
@@ -49,8 +50,8 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
   }
   for (const auto& [name, text] : ramppi::test::cuda_configs()) {
     CAPTURE(name);
-    auto cpu_cfg = ramppi::parse_controller_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    auto gpu_cfg = ramppi::parse_controller_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+    auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+    auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
     gpu_cfg.settings.backend = "cuda";
     const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
     const bool counting = name.rfind("chance", 0) == 0;
@@ -94,8 +95,8 @@ TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
   std::string text = ramppi::test::cuda_configs().front().second;
   text.replace(text.find("rollouts = 64"), 13, "rollouts = 0");
   text.replace(text.find("samples = 256"), 13, "samples = 5000");  // several update blocks, a ragged tail
-  auto a = ramppi::parse_controller_config(text, "mppi");
-  auto b = ramppi::parse_controller_config(text, "mppi");
+  auto a = ramppi::parse_world_config(text, "mppi");
+  auto b = ramppi::parse_world_config(text, "mppi");
   b.settings.backend = "cuda";
   ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
   const std::vector<float> x = {0, 0, 0, 0};
@@ -123,8 +124,8 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
   const char* bench = RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml";
   for (const bool fast : {false, true}) {
     CAPTURE(fast);
-    auto a = ramppi::load_controller_config(bench);
-    auto b = ramppi::load_controller_config(bench);
+    auto a = ramppi::load_world_config(bench);
+    auto b = ramppi::load_world_config(bench);
     for (auto* c : {&a, &b}) {  // smaller, as `ramppi bench --samples --rollouts` does
       c->settings.samples = 256;
       c->settings.rollouts = 64;
@@ -186,8 +187,8 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
         std::string text = ramppi::test::di_config(risk, "plugin = \"gaussian\"\nstd = [1.0]");
         text.replace(text.find("rollouts = 64"), 13, fmt::format("rollouts = {}", N));
         text.replace(text.find("samples = 256"), 13, "samples = 48");
-        auto a = ramppi::parse_controller_config(text, "sort");
-        auto b = ramppi::parse_controller_config(text, "sort");
+        auto a = ramppi::parse_world_config(text, "sort");
+        auto b = ramppi::parse_world_config(text, "sort");
         b.settings.backend = "cuda";
         ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
         const std::vector<float> x = {0, 0, 0, 0};
@@ -219,8 +220,8 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
     return;
   }
   const std::string text = ramppi::test::cuda_configs().front().second;
-  auto a = ramppi::parse_controller_config(text, "cpu");
-  auto b = ramppi::parse_controller_config(text, "cuda");
+  auto a = ramppi::parse_world_config(text, "cpu");
+  auto b = ramppi::parse_world_config(text, "cuda");
   b.settings.backend = "cuda";
   ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
   const std::vector<float> x = {0, 0, 0, 0};
@@ -237,7 +238,7 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   const unsigned next = gpu.iteration();
   const auto u_next = gpu.compute(x);
   const std::vector<float> S_next = gpu.diagnostics().cost;
-  auto c = ramppi::parse_controller_config(text, "cuda-restart");
+  auto c = ramppi::parse_world_config(text, "cuda-restart");
   c.settings.backend = "cuda";
   ramppi::Controller fresh(std::move(c));
   fresh.restart(Vg, next);

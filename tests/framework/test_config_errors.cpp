@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "ramppi/sim/world.hpp"
 #include "ramppi/config.hpp"
 
 namespace {
@@ -21,7 +22,7 @@ u_max = [1.0, 1.0]
 
 std::string error_of(const std::string& text) {
   try {
-    ramppi::parse_controller_config(text, "c.toml");
+    ramppi::parse_world_config(text, "c.toml");
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -46,7 +47,7 @@ bool has(const std::string& msg, const std::string& part) {
 
 TEST_CASE("the base config is valid") {
   CHECK(error_of(kBase) == "");
-  auto c = ramppi::parse_controller_config(kBase, "c.toml");
+  auto c = ramppi::parse_world_config(kBase, "c.toml");
   CHECK(c.settings.samples == 8);
   CHECK(c.state_dim() == 4);
 }

@@ -7,8 +7,9 @@
 #include <filesystem>
 #include <set>
 
+#include "ramppi/sim/world.hpp"
 #include "ramppi/controller.hpp"
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
 
 namespace fs = std::filesystem;
 
@@ -27,7 +28,7 @@ TEST_CASE("every controller config under configs/ validates") {
     for (const auto& f : tomls(root / sub)) {
       CAPTURE(f);
       CHECK_NOTHROW({
-        auto c = ramppi::load_controller_config(f);
+        auto c = ramppi::load_world_config(f);
         ramppi::load_simulation_config(f, c);
       });
       ++n;
@@ -40,7 +41,7 @@ TEST_CASE("one example per risk metric and per disturbance runs") {
   std::set<std::string> risks, noises;
   for (const auto& f : tomls(dir)) {
     CAPTURE(f);
-    auto cfg = ramppi::load_controller_config(f);
+    auto cfg = ramppi::load_world_config(f);
     cfg.settings.threads = 2;
     risks.insert(cfg.risk_metric.name());
     noises.insert(cfg.disturbance.noise.name());

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "ramppi/sim/world.hpp"
 #include "ramppi/config.hpp"
 #include "ramppi/plugin_host.hpp"
 
@@ -86,13 +87,26 @@ rollouts = 4
 plugin = "gaussian"
 )";
   try {
-    ramppi::parse_controller_config(cfg, "cfg.toml");
+    ramppi::parse_world_config(cfg, "cfg.toml");
     FAIL("expected an error");
   } catch (const ramppi::ConfigError& e) {
     const std::string m = e.what();
     CHECK(m.find("cfg.toml:11:10: controller.risk.plugin = \"gaussian\"") != std::string::npos);
     CHECK(m.find("is a noise plugin, but a risk plugin is needed") != std::string::npos);
   }
+}
+
+TEST_CASE("the framework library links neither a plugin nor the simulation or the studies") {
+  const fs::path out = fs::temp_directory_path() / "ramppi_needed_framework.txt";
+  const std::string cmd = std::string("readelf -d " RAMPPI_BINARY_DIR "/framework/libramppi.so > ") + out.string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  std::ifstream in(out);
+  std::string line, needed;
+  while (std::getline(in, line))
+    if (line.find("NEEDED") != std::string::npos) needed += line + "\n";
+  CAPTURE(needed);
+  CHECK(needed.find("libc.so") != std::string::npos);
+  CHECK(needed.find("ramppi_") == std::string::npos);  // no libramppi_sim, libramppi_study, plugin
 }
 
 TEST_CASE("neither the ramppi executable nor the framework library links a plugin") {
@@ -106,7 +120,7 @@ TEST_CASE("neither the ramppi executable nor the framework library links a plugi
       if (line.find("NEEDED") != std::string::npos) needed += line + "\n";
     CAPTURE(needed);
     CHECK(needed.find("libc.so") != std::string::npos);  // readelf did list dependencies
-    CHECK(needed.find("ramppi_") == std::string::npos);  // no plugin library (ramppi_<name>.so)
+    CHECK(needed.find("[ramppi_") == std::string::npos);  // no plugin library (ramppi_<name>.so)
     CHECK(needed.find("cuda") == std::string::npos);     // CUDA comes in at run time only
   }
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "ramppi/controller.hpp"
+#include "ramppi/sim/world.hpp"
 
 namespace {
 
@@ -55,7 +56,8 @@ obstacles = [[1.0, 0.14, 0.1]]
 
 // Closed loop for 4 s: returns the smallest distance from the obstacle's edge.
 float min_clearance(bool risk) {
-  ramppi::Controller c = ramppi::Controller::from_toml(scene(risk), risk ? "ra_mppi" : "mppi");
+  ramppi::Controller c = ramppi::Controller::from_toml(scene(risk), risk ? "ra_mppi" : "mppi",
+                                                       ramppi::world_config_extensions());
   const auto& dyn = c.config().dynamics;
   std::vector<float> x = {0, 0, 0, 0}, xn(4);
   float clearance = 1e9f;

@@ -11,10 +11,12 @@
 //   [[risk_cost]]      plugin, weight, <plugin keys>     l (default: the [[cost]] list, as in
 //                                                        the paper, l = q)
 //   [disturbance]      plugin, scale (g), <plugin keys>  w_k of the risk rollouts
-//   [world]            track, obstacles, [world.random_obstacles]
-//   [plant], [run]     the closed-loop simulation (simulator.hpp)
+//   [world]            the world the costs see: read by a ConfigExtensions::read_world (the
+//                      simulation library's reads track files and obstacles, ramppi/sim/world.hpp)
+//   [plant], [run]     the closed-loop simulation (ramppi/sim/simulator.hpp), read there
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -83,12 +85,24 @@ struct ControllerConfig {
   int control_dim() const { return dynamics.descriptor().dynamics->control_dim; }
 };
 
+// What a program adds to the config file beyond the controller: how to read [world] into the
+// world the costs see, and the top-level tables it reads itself (e.g. "plant", "run"). Without
+// read_world a [world] table is refused with a message saying what reads it.
+struct ConfigExtensions {
+  std::function<WorldData(const toml::table& world, const std::string& source,
+                          const std::filesystem::path& base_dir)>
+      read_world;
+  std::vector<std::string> other_tables;
+};
+
 // Reads and validates a whole config file; throws ConfigError or PluginError with a message
 // that names file:line:column and says what to do.
-ControllerConfig load_controller_config(const std::filesystem::path& file);
+ControllerConfig load_controller_config(const std::filesystem::path& file,
+                                        const ConfigExtensions& extensions = {});
 ControllerConfig parse_controller_config(std::string_view toml_text,
                                          const std::string& source_name = "<text>",
-                                         const std::filesystem::path& base_dir = ".");
+                                         const std::filesystem::path& base_dir = ".",
+                                         const ConfigExtensions& extensions = {});
 
 // `--set key=value` on a config file (`ramppi run`, `ramppi bench`; keys and values as in a
 // study's --set, docs/studies.md). Returns the config file to load: `config` itself without

@@ -54,8 +54,12 @@ std::string cuda_compile_check(const ControllerConfig& config, const std::string
 
 class Controller {
  public:
-  static Controller from_file(const std::filesystem::path& file);
-  static Controller from_toml(std::string_view text, const std::string& source_name = "<text>");
+  // `extensions`: what reads [world] and the other tables (ramppi::world_config_extensions()
+  // of the simulation library reads track files and obstacles).
+  static Controller from_file(const std::filesystem::path& file,
+                              const ConfigExtensions& extensions = {});
+  static Controller from_toml(std::string_view text, const std::string& source_name = "<text>",
+                              const ConfigExtensions& extensions = {});
   explicit Controller(ControllerConfig config);
   Controller(Controller&&) noexcept;
   Controller& operator=(Controller&&) noexcept;

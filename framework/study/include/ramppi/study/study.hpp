@@ -29,23 +29,9 @@
 #include <string>
 #include <vector>
 
-#include "simulator.hpp"
-#include "world_data.hpp"
+#include "ramppi/sim/simulator.hpp"
 
 namespace ramppi {
-
-// world.json: the track's centreline, walls, start/finish line and the obstacles, for plots.
-std::string world_json(const WorldData& world);
-
-// One closed-loop run of a config file into `out`: summary.json, log.csv, world.json.
-// `progress` as Simulator::run's. Returns the summary.
-struct RunFiles {
-  bool write_log = true;
-  int threads = -1;  // override controller.threads (-1 = as configured)
-};
-RunSummary run_config(const std::filesystem::path& config, const std::filesystem::path& out,
-                      const RunFiles& files = {},
-                      const std::function<void(const RunSummary&)>& progress = {});
 
 struct StudyOptions {
   std::filesystem::path file, out;

@@ -1,33 +1,29 @@
-#include "world_loader.hpp"
+#include "ramppi/sim/world.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "ramppi/track.hpp"
-#include "toml_reader.hpp"
+#include "ramppi/sim/track.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace ramppi {
 
-World WorldData::view() const {
-  World w{};
-  if (track) w.track = track->view();
-  w.obstacles = obstacles.empty() ? nullptr : obstacles.data();
-  w.n_obstacles = n_obstacles();
-  return w;
-}
+namespace {
 
-namespace detail {
+using detail::TableReader;
 
-WorldData load_world(const toml::table& t, const std::string& source,
+WorldData read_world(const toml::table& t, const std::string& source,
                      const std::filesystem::path& base_dir) {
   WorldData w;
+  std::shared_ptr<const Track> track;
   TableReader r(t, source, "world");
   if (auto file = r.get_string("track")) {
     std::filesystem::path p(*file);
     if (p.is_relative()) p = base_dir / p;
     try {
-      w.track = std::make_shared<Track>(load_track(p));
+      track = std::make_shared<Track>(load_track(p));
+      w.track = track;
     } catch (const ConfigError& e) {
       r.fail("track", e.what());
     }
@@ -44,7 +40,7 @@ WorldData load_world(const toml::table& t, const std::string& source,
   }
   if (const toml::table* ro = r.get_table("random_obstacles")) {
     TableReader rr(*ro, source, "world.random_obstacles");
-    if (!w.track) rr.fail_here("random obstacles are drawn on the track: set world.track first");
+    if (!track) rr.fail_here("random obstacles are drawn on the track: set world.track first");
     const long long count = rr.int_or("count", 10);
     rr.require(count >= 0 && count <= 10000, "count", "must be in [0, 10000]");
     const double radius = rr.float_or("radius_m", 0.1);
@@ -59,7 +55,7 @@ WorldData load_world(const toml::table& t, const std::string& source,
     rr.require(margin >= 0, "lateral_margin_m", "must be >= 0");
     rr.finish();
     try {
-      auto drawn = random_obstacles(*w.track, static_cast<int>(count), static_cast<float>(radius),
+      auto drawn = random_obstacles(*track, static_cast<int>(count), static_cast<float>(radius),
                                     static_cast<unsigned long long>(seed),
                                     static_cast<float>(spacing), static_cast<float>(clearance),
                                     static_cast<float>(margin));
@@ -72,5 +68,26 @@ WorldData load_world(const toml::table& t, const std::string& source,
   return w;
 }
 
-}  // namespace detail
+}  // namespace
+
+ConfigExtensions world_config_extensions() {
+  ConfigExtensions e;
+  e.read_world = read_world;
+  e.other_tables = {"plant", "run"};
+  return e;
+}
+
+ControllerConfig load_world_config(const std::filesystem::path& file) {
+  return load_controller_config(file, world_config_extensions());
+}
+
+ControllerConfig parse_world_config(std::string_view text, const std::string& source,
+                                    const std::filesystem::path& base_dir) {
+  return parse_controller_config(text, source, base_dir, world_config_extensions());
+}
+
+std::shared_ptr<const Track> track_of(const WorldData& world) {
+  return std::dynamic_pointer_cast<const Track>(world.track);
+}
+
 }  // namespace ramppi

@@ -1,4 +1,4 @@
-#include "ramppi/simulator.hpp"
+#include "ramppi/sim/simulator.hpp"
 
 #include <fmt/format.h>
 
@@ -9,21 +9,15 @@
 #include <numeric>
 
 #include "ramppi/sdk/philox.hpp"
-#include "ramppi/track.hpp"
+#include "ramppi/sim/statistics.hpp"
+#include "ramppi/sim/track.hpp"
+#include "ramppi/sim/world.hpp"
 
 namespace ramppi {
 
 Simulator::Simulator(Controller& controller, SimulationConfig config)
     : controller_(controller), config_(std::move(config)) {}
 
-namespace {
-float percentile(std::vector<float> v, float q) {
-  if (v.empty()) return 0.f;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5f));
-  return v[i];
-}
-}  // namespace
 
 RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
                           const std::function<void(const RunSummary&)>& progress) {
@@ -32,7 +26,8 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   const PlantSettings& p = config_.plant;
   const RunSettings& r = config_.run;
   const WorldData& world = *cc.world;
-  const Track* track = world.track.get();
+  const std::shared_ptr<const Track> track_owner = track_of(world);
+  const Track* track = track_owner.get();
   const int nx = controller_.state_dim(), nu = controller_.control_dim();
   const auto& dyn = *p.dynamics.descriptor().dynamics;
 
@@ -175,7 +170,7 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
     s.sim_time_s = tn;
     if (progress && clock::now() - last_report > std::chrono::milliseconds(500)) {
       last_report = clock::now();
-      s.iteration_ms_median = percentile(iter_ms, 0.5f);
+      s.iteration_ms_median = quantile(iter_ms, 0.5f);
       progress(s);
     }
   }
@@ -210,8 +205,8 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
           static_cast<float>(scored_obstacle + scored_boundary) / s.scored_distance_laps;
   }
   if (!std::isfinite(s.min_obstacle_clearance_m)) s.min_obstacle_clearance_m = 0;
-  s.iteration_ms_median = percentile(iter_ms, 0.5f);
-  s.iteration_ms_p90 = percentile(iter_ms, 0.9f);
+  s.iteration_ms_median = quantile(iter_ms, 0.5f);
+  s.iteration_ms_p90 = quantile(iter_ms, 0.9f);
   if (!iter_ms.empty())
     s.iteration_ms_mean = static_cast<float>(
         std::accumulate(iter_ms.begin(), iter_ms.end(), 0.0) / iter_ms.size());

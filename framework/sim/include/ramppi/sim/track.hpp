@@ -30,8 +30,9 @@
 #include <string_view>
 #include <vector>
 
-#include "error.hpp"
-#include "sdk/world.hpp"
+#include "ramppi/error.hpp"
+#include "ramppi/sdk/world.hpp"
+#include "ramppi/world_data.hpp"
 
 namespace ramppi {
 
@@ -39,17 +40,14 @@ namespace detail {
 struct TrackIndex;  // segment buckets for exact nearest-point queries (track.cpp)
 }
 
-struct Track {
+// A track is the controller's TrackGrid (the (e, s, h) grid the costs query, world_data.hpp)
+// plus the geometry it was made from, which the simulator's scoring and the plots use.
+struct Track : TrackGrid {
   std::vector<float> xy;          // closed centreline polyline, x0 y0 x1 y1 ... (no repeated end point)
   std::vector<float> half_width;  // per point, m: min(left_width, right_width)
   std::vector<float> left_width;  // per point, m: from the point to the wall along the left normal
   std::vector<float> right_width; // per point, m: from the point to the wall along the right normal
   std::vector<float> s;           // per point, progress of the point, m (s[0] = 0)
-  float length = 0;               // centreline length, m
-  float cell = 0.01f;             // grid cell, m
-  int nx = 0, ny = 0;
-  float x0 = 0, y0 = 0;           // lower-left corner of the grid, m
-  std::vector<float> grid;        // [ny][nx][3] = (e, s, h) at cell centres, as world.hpp describes
   std::string name;
 
   // Wall reference: empty = the walls are the band of half_width around xy itself. Otherwise the
@@ -61,7 +59,6 @@ struct Track {
   std::shared_ptr<const detail::TrackIndex> index;  // built by the make_* functions
 
   int size() const { return static_cast<int>(xy.size() / 2); }
-  TrackView view() const;         // points into grid; valid while this Track lives unchanged
 
   // Exact nearest-segment query (the reference for the grid, the tests and the simulator):
   // d from the true walls, e and s from the centreline. Outside the grid it is still exact.

@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "controller.hpp"
+#include "ramppi/controller.hpp"
 
 namespace ramppi {
 

@@ -1,4 +1,6 @@
-// Reading a TOML table with exact types, positions in messages and unknown-key checks.
+// Reading config tables: TOML with exact types, positions in messages and unknown-key checks,
+// for the framework's loader and for the libraries that read their own tables of the same file
+// (the simulation's [world], [plant], [run]; the studies' [study]).
 // Message shape (everywhere): "file:line:column: table.key = value: what is wrong. what to do".
 #pragma once
 #include <optional>
@@ -10,6 +12,11 @@
 #include <toml++/toml.h>
 
 #include "ramppi/error.hpp"
+#include "ramppi/plugin_host.hpp"
+
+namespace ramppi {
+struct DisturbanceSettings;  // config.hpp
+}  // namespace ramppi
 
 namespace ramppi::detail {
 
@@ -69,5 +76,12 @@ class TableReader {
   std::string path_;
   std::set<std::string, std::less<>> known_;
 };
+
+// One disturbance table ([disturbance] or [plant.disturbance]) -> DisturbanceSettings:
+// `plugin` names the noise plugin, `scale` is g (1 or state_dim numbers, default 1), the rest
+// are the plugin's keys. Throws ConfigError at the offending key.
+DisturbanceSettings read_disturbance(const toml::table& table, const std::string& source,
+                                     const std::string& path, PluginHost& host,
+                                     const ValidateContext& ctx);
 
 }  // namespace ramppi::detail

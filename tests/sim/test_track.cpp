@@ -22,7 +22,7 @@
 #include <random>
 #include <string>
 
-#include "ramppi/track.hpp"
+#include "ramppi/sim/track.hpp"
 
 using namespace ramppi;
 

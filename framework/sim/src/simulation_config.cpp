@@ -3,9 +3,10 @@
 
 #include <cmath>
 
-#include "ramppi/simulator.hpp"
-#include "disturbance_reader.hpp"
-#include "toml_reader.hpp"
+#include "ramppi/sim/simulator.hpp"
+#include "ramppi/sim/world.hpp"
+#include "ramppi/config_reader.hpp"
+#include "ramppi/config_reader.hpp"
 
 namespace ramppi {
 
@@ -65,7 +66,7 @@ SimulationConfig load_simulation_config(const std::filesystem::path& file,
   rr.require(r.duration_s > 0 && std::isfinite(r.duration_s), "duration_s", "must be > 0");
   r.laps = static_cast<int>(rr.int_or("laps", r.laps));
   rr.require(r.laps >= 0, "laps", "must be >= 0");
-  if (r.laps > 0 && !cc.world->track) rr.fail("laps", "counting laps needs a track: set world.track");
+  if (r.laps > 0 && !track_of(*cc.world)) rr.fail("laps", "counting laps needs a track: set world.track");
   r.warmup_laps = static_cast<int>(rr.int_or("warmup_laps", r.warmup_laps));
   rr.require(r.warmup_laps >= 0, "warmup_laps", "must be >= 0");
   r.control_period_s = static_cast<float>(rr.float_or("control_period_s", r.control_period_s));

@@ -1,0 +1,28 @@
+// The simulation's side of a config file: the [world] table (a track file and obstacles, listed
+// or drawn from a seed) read into the controller's WorldData, with the Track behind it kept for
+// scoring and plots; [plant] and [run] are read by load_simulation_config (simulator.hpp).
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "ramppi/config.hpp"
+#include "ramppi/sim/track.hpp"
+
+namespace ramppi {
+
+// What load_controller_config needs to read a config with [world], [plant] and [run].
+ConfigExtensions world_config_extensions();
+// load_controller_config(file, world_config_extensions()), parse_controller_config(...) likewise.
+ControllerConfig load_world_config(const std::filesystem::path& file);
+ControllerConfig parse_world_config(std::string_view toml_text,
+                                    const std::string& source_name = "<text>",
+                                    const std::filesystem::path& base_dir = ".");
+// The Track behind a world that world_config_extensions() read; null when there is no track or
+// the grid came from elsewhere.
+std::shared_ptr<const Track> track_of(const WorldData& world);
+
+// world.json: the track's centreline, walls, start/finish line and the obstacles, for plots.
+std::string world_json(const WorldData& world);
+
+}  // namespace ramppi
