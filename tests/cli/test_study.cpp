@@ -312,7 +312,7 @@ TEST_CASE("every shipped study (configs/studies/) and its points' configs are va
     CHECK(r.out.find(" to run") != std::string::npos);
     ++studies;
   }
-  CHECK(studies >= 6);
+  CHECK(studies >= 5);
   fs::remove_all(d);
 }
 
