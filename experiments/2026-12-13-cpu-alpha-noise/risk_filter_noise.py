@@ -1,5 +1,5 @@
 """Compare `ramppi bench --samples-csv` files of the same samples with N and 10 N rollouts
-(bench/risk_filter_noise.sh): how well rho is estimated, and how much its error moves the
+(risk_filter_noise.sh): how well rho is estimated, and how much its error moves the
 weights. Usage: risk_filter_noise.py DIR N"""
 import csv
 import glob
@@ -7,7 +7,8 @@ import math
 import os
 import sys
 
-from rank_stats import spearman
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from rank_stats import spearman  # noqa: E402
 
 
 def load(path):

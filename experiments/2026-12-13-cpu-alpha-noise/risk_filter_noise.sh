@@ -1,14 +1,13 @@
 #!/usr/bin/env bash
-# How much the Monte-Carlo error of rho moves the MPPI weights (docs/reproduction.md, "Why
-# alpha = 0.9 does worse"). At each state and alpha, one iteration from the config's initial
+# How much the Monte-Carlo error of rho moves the MPPI weights (experiments/2026-12-13-cpu-alpha-noise). At each state and alpha, one iteration from the config's initial
 # mean sequence with N and with 10 N rollouts: the same M samples and S (the exploration
 # stream does not depend on N), rho from fewer or more disturbed rollouts. Then, per
 # (state, alpha): rank correlation of rho, its rms error, the total-variation distance between
-# the two weight vectors, and the effective sample sizes (bench/risk_filter_noise.py).
-#   bench/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
+# the two weight vectors, and the effective sample sizes (risk_filter_noise.py beside this script).
+#   experiments/2026-12-13-cpu-alpha-noise/risk_filter_noise.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY [N] > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 N=${6:-300}
-source "$(dirname "$0")/state_loop.sh"
+source "$(dirname "$0")/../common/state_loop.sh"
 at_state() {
   local i=$1 state=$2 alpha n
   for alpha in $alphas; do
@@ -21,4 +20,4 @@ at_state() {
   done
 }
 each_state "$states" at_state
-/usr/bin/env python3 "$root/bench/risk_filter_noise.py" "$work" "$N"
+/usr/bin/env python3 "$root/experiments/2026-12-13-cpu-alpha-noise/risk_filter_noise.py" "$work" "$N"

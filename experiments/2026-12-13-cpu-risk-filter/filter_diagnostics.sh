@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
-# The risk filter at given states, over a grid of C_u and alpha (docs/reproduction.md, "Why,
-# measured"): one `ramppi bench --diagnostics` line per state x bound x alpha, on the CPU
+# The risk filter at given states, over a grid of C_u and alpha (experiments/2026-12-13-cpu-risk-filter): one `ramppi bench --diagnostics` line per state x bound x alpha, on the CPU
 # backend at the paper's size unless SAMPLES / ROLLOUTS say otherwise.
-#   bench/filter_diagnostics.sh CONFIG STATES_FILE "BOUNDS" "ALPHAS" PENALTY > out.txt
+#   experiments/2026-12-13-cpu-risk-filter/filter_diagnostics.sh CONFIG STATES_FILE "BOUNDS" "ALPHAS" PENALTY > out.txt
 # STATES_FILE: one comma-separated state per line (e.g. from a run's log.csv).
 set -euo pipefail
 config=$1 states=$2 bounds=$3 alphas=$4 penalty=$5
-root=$(cd "$(dirname "$0")/.." && pwd)
+root=$(cd "$(dirname "$0")/../.." && pwd)
 while read -r state; do
   [ -n "$state" ] || continue
   for bound in $bounds; do

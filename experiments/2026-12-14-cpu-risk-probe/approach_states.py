@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """States of a run where the car approaches an obstacle, for `ramppi bench --state` studies
-(bench/risk_probe.sh, bench/filter_diagnostics.sh): one comma-separated state per line.
+(risk_probe.sh here, ../2026-12-13-cpu-risk-filter/filter_diagnostics.sh): one comma-separated state per line.
 
 For each obstacle given, up to N logged steps of RUN_DIR's log.csv at which the car is
 0.30-0.45 m from the obstacle's centre and getting closer, at most one per lap, from laps
@@ -8,7 +8,7 @@ For each obstacle given, up to N logged steps of RUN_DIR's log.csv at which the 
 do not take the same laps. The state is the log's columns 2-7 (the plant state of a 6-state
 dynamics plugin, e.g. X, Y, psi, vx, vy, omega of dynamic_bicycle).
 
-  tools/approach_states.py RUN_DIR OBSTACLE[,OBSTACLE...] N > states.txt
+  experiments/2026-12-14-cpu-risk-probe/approach_states.py RUN_DIR OBSTACLE[,OBSTACLE...] N > states.txt
 """
 import csv
 import json

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""Figure of bench/risk_probe.sh outputs: per state, the safest sample's collision probability
+"""Figure of risk_probe.sh outputs: per state, the safest sample's collision probability
 (x) against how much riskier alpha 0.9's weights pick than alpha 0.5's, E_w[p] at 0.9 minus at
 0.5 (y), one colour per output section ("## ..." headers of the text files; the legend shows a header
 up to its first comma).
 
-  bench/plot_risk_probe.py OUT.png RESULT.txt [RESULT.txt ...]
+  experiments/2026-12-14-cpu-risk-probe/plot_risk_probe.py OUT.png RESULT.txt [RESULT.txt ...]
 """
 import re
 import sys

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Summarise bench/risk_probe.sh's CSVs: per state, how the weights of CVaR alpha 0.5 and 0.9
+"""Summarise risk_probe.sh's CSVs: per state, how the weights of CVaR alpha 0.5 and 0.9
 (probes 1 and 2) relate to each sample's collision probability p (probe 3, the chance metric),
 all on the same samples and rollouts.
 
@@ -10,11 +10,13 @@ all on the same samples and rollouts.
   ESS               effective sample size 1 / sum w^2
 """
 import csv
+import os
 import re
 import statistics
 import sys
 
-from rank_stats import spearman
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+from rank_stats import spearman  # noqa: E402
 
 
 def dot(a, b):

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Two runs' scored laps over one window of the track, with their obstacle entries marked:
-how two settings pass the same obstacles (docs/reproduction.md, "Where the extra collisions are").
+how two settings pass the same obstacles (experiments/2026-12-14-h100-alpha-reversal).
 
-  bench/plot_passes.py RUN_A LABEL_A RUN_B LABEL_B OUT.png X0 X1 Y0 Y1
+  experiments/2026-12-14-h100-alpha-reversal/plot_passes.py RUN_A LABEL_A RUN_B LABEL_B OUT.png X0 X1 Y0 Y1
 
 RUN_* are run folders (a study's points/<id>/: log.csv, world.json, config.toml).
 """
@@ -10,7 +10,7 @@ import json
 import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
 from plot import draw_world, plt  # noqa: E402
 from run_logs import log_steps  # noqa: E402
 

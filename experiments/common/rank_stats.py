@@ -1,4 +1,4 @@
-"""Rank statistics for the bench analysis scripts (risk_filter_noise.py, risk_probe.py), in
+"""Rank statistics for the experiments' analysis scripts (risk_filter_noise.py, risk_probe.py), in
 plain python (the device machine and some hosts have no numpy)."""
 import math
 

@@ -1,9 +1,10 @@
-# Sourced by the bench scripts that run `ramppi bench` at each state of a file
-# (risk_filter_noise.sh, update_spread.sh, risk_probe.sh). Sets root (the repository) and work
+# Sourced by the experiment scripts that run `ramppi bench` at each state of a file
+# (common/update_spread.sh, 2026-12-13-cpu-alpha-noise/risk_filter_noise.sh,
+# 2026-12-14-cpu-risk-probe/risk_probe.sh). Sets root (the repository) and work
 # (the folder for their per-state CSVs: $KEEP when set, and kept; else a temp folder, removed
 # on exit), and defines
 #   each_state FILE FUNCTION   FUNCTION I STATE for each non-empty line of FILE, I from 1
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 if [ -n "${KEEP:-}" ]; then
   work=$KEEP
   mkdir -p "$work"

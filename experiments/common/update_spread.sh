@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # How much the weighted first control sum_m w_m U^m_0 spreads over controller seeds at fixed
-# states (docs/reproduction.md, "Why alpha = 0.9 does worse"): per state x alpha x seed, 2 warm-up
+# states (experiments/2026-12-13-cpu-alpha-noise, 2026-12-14-boundary-in-risk-cost): per state x alpha x seed, 2 warm-up
 # iterations and one more, M 1024 x N 300 on the CPU unless SAMPLES / ROLLOUTS say otherwise.
 # WARMUP sets the warm-up iterations; EXTRA adds options to every `ramppi bench` (e.g.
 # EXTRA="--set risk_cost.0.weight=0").
-#   bench/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
+#   experiments/common/update_spread.sh CONFIG STATES_FILE "ALPHAS" BOUND PENALTY "SEEDS" > out.txt
 set -euo pipefail
 config=$1 states=$2 alphas=$3 bound=$4 penalty=$5 seeds=$6
 source "$(dirname "$0")/state_loop.sh"
