@@ -21,7 +21,7 @@ bench "RA 1024x300 precise" $cfg
 bench "MPPI 307200 fast" /tmp/fast.toml --rollouts 0 --samples 307200
 bench "MPPI unicycle 2048 K100" configs/bench/mppi_unicycle.toml
 if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then  # an earlier build, same machine
-  b=./$BASELINE/ramppi
+  b=$(with_build "$BASELINE")
   bench "$BASELINE RA 1024x300 fast" /tmp/fast.toml
   bench "$BASELINE RA 1024x500 fast" /tmp/fast.toml --rollouts 500
   bench "$BASELINE RA 1024x300 precise" $cfg
@@ -36,4 +36,4 @@ done
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "cuda on"
 sanitize 120
 } 2>&1 | tee "$OUTDIR/quick.txt"
-if [ $# -ge 3 ]; then bash "$(dirname "$0")/gpu_race.sh" "$@"; fi
+if [ $# -ge 3 ]; then bash "$root/bench/gpu_race.sh" "$@"; fi

@@ -38,7 +38,7 @@ for layout in block split; do
 done
 if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then
   echo "== the earlier version ($BASELINE), same machine"
-  b=./$BASELINE/ramppi
+  b=$(with_build "$BASELINE")
   bench "$BASELINE RA 1024x300" $cfg
   bench "$BASELINE RA 1024x300 fast math" /tmp/fast.toml
   bench "$BASELINE RA 1024x100 fast math" /tmp/fast.toml --rollouts 100
