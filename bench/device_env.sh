@@ -22,7 +22,7 @@ fi
 OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
 b=./build/ramppi
 cfg=configs/bench/ra_mppi_bicycle.toml
-sed -e 's/^exploration = "integrated"/exploration = "integrated"\ncuda_fast_math = true/' \
+sed -e 's/^\[controller\]/[controller.cuda]\nfast_math = true\n\n[controller]/' \
     -e "s|\"../tracks/paper.toml\"|\"$root/configs/tracks/paper.toml\"|" $cfg > /tmp/fast.toml
 
 bench() {

@@ -27,11 +27,11 @@ if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then  # an earlier bui
   bench "$BASELINE RA 1024x300 precise" $cfg
   b=./build/ramppi
 fi
-RAMPPI_CUDA_RISK_LAYOUT=block bench "RA 1024x300 fast, block" /tmp/fast.toml
-RAMPPI_CUDA_RISK_LAYOUT=split bench "RA 1024x100 fast, split" /tmp/fast.toml --rollouts 100
+bench "RA 1024x300 fast, block" /tmp/fast.toml --set controller.cuda.risk_layout=block
+bench "RA 1024x100 fast, split" /tmp/fast.toml --set controller.cuda.risk_layout=split --rollouts 100
 bench "RA 1024x300 fast (again)" /tmp/fast.toml
 for n in 300 100 500; do
-  RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
+  $b bench /tmp/fast.toml --set controller.cuda.profile=true --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
 done
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "cuda on"
 sanitize 120

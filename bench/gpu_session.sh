@@ -8,7 +8,7 @@
 #   [BASELINE=build-v4] bench/gpu_session.sh [--no-sanitizer] [--no-ncu]
 set -u
 source "$(dirname "$0")/device_env.sh"
-sed -e 's/^\[controller\]/[controller]\ncuda_fast_math = true/' configs/bench/mppi_unicycle.toml > /tmp/uni_fast.toml
+sed -e 's/^\[controller\]/[controller.cuda]\nfast_math = true\n\n[controller]/' configs/bench/mppi_unicycle.toml > /tmp/uni_fast.toml
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.sm,clocks.max.sm,clocks.mem --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
 ./build/tests/test_cuda > "$OUTDIR/test_cuda.txt" 2>&1; echo "test_cuda rc=$?"
@@ -33,7 +33,7 @@ bench "MPPI 307200 fast math" /tmp/fast.toml --rollouts 0 --samples 307200
 bench "MPPI unicycle 2048 K100 fast math" /tmp/uni_fast.toml
 for layout in block split; do
   for n in 300 100 500; do
-    RAMPPI_CUDA_RISK_LAYOUT=$layout bench "RA 1024x$n fast, $layout" /tmp/fast.toml --rollouts $n
+    bench "RA 1024x$n fast, $layout" /tmp/fast.toml --set controller.cuda.risk_layout=$layout --rollouts $n
   done
 done
 if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then
@@ -43,17 +43,17 @@ if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then
   bench "$BASELINE RA 1024x300 fast math" /tmp/fast.toml
   bench "$BASELINE RA 1024x100 fast math" /tmp/fast.toml --rollouts 100
   bench "$BASELINE RA 1024x500 fast math" /tmp/fast.toml --rollouts 500
-  RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+  $b bench /tmp/fast.toml --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep -E "profile"
   b=./build/ramppi
 fi
 echo "== the out-of-tree plugin (examples/out_of_tree_risk, built against the build tree) on the GPU"
 $b bench examples/out_of_tree_risk/example.toml --backend cuda --iterations 100 --warmup 5 | grep -E "iteration ms|backend"
 echo "== per kernel (events)"
-RAMPPI_CUDA_PROFILE=1 $b bench $cfg --iterations 100 --warmup 5 2>&1 | grep -E "profile"
-RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --iterations 100 --warmup 5 2>&1 | grep -E "profile"
-RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --rollouts 100 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
-RAMPPI_CUDA_PROFILE=1 $b bench $cfg --rollouts 0 --samples 307200 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
-RAMPPI_CUDA_PROFILE=1 $b bench configs/bench/mppi_unicycle.toml --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+$b bench $cfg --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+$b bench /tmp/fast.toml --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+$b bench /tmp/fast.toml --set controller.cuda.profile=true --rollouts 100 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+$b bench $cfg --set controller.cuda.profile=true --rollouts 0 --samples 307200 --iterations 100 --warmup 5 2>&1 | grep -E "profile"
+$b bench configs/bench/mppi_unicycle.toml --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep -E "profile"
 echo "== JIT: cold (empty cache), then cached"
 rm -rf "$RAMPPI_CACHE_DIR"
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "setup|cuda on"

@@ -19,8 +19,8 @@ target_include_directories(ramppi_framework PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ramppi_framework
-  PUBLIC ramppi_sdk Threads::Threads PkgConfig::TOMLPP
-  PRIVATE Eigen3::Eigen fmt::fmt Boost::headers ${CMAKE_DL_LIBS})
+  PUBLIC ramppi_sdk Threads::Threads PkgConfig::TOMLPP fmt::fmt
+  PRIVATE Eigen3::Eigen Boost::headers ${CMAKE_DL_LIBS})
 target_compile_features(ramppi_framework PUBLIC cxx_std_20)
 target_compile_definitions(ramppi_framework PRIVATE
   BOOST_DLL_USE_STD_FS

@@ -66,7 +66,7 @@ void write_samples(Controller& c, std::vector<Controller>& probes, const std::st
 // not load, for the message that names it).
 CommandConfig load_bench_config(const BenchOptions& o, const std::vector<std::string>& sets) {
   CommandConfig loaded = load_command_config(o.config, sets, o.backend, {}, [&](ControllerConfig& cc) {
-    if (o.fast_math) cc.settings.cuda_fast_math = true;
+    if (o.fast_math) cc.settings.cuda.fast_math = true;
     if (o.samples > 0) cc.settings.samples = o.samples;
     if (o.rollouts >= 0) {
       cc.settings.rollouts = o.rollouts;

@@ -94,22 +94,14 @@ int cmd_plot(const std::string& dir) {
 }
 
 int cmd_study(const StudyCliOptions& o) {
-  StudyOptions so;
-  so.file = o.file;
-  so.out = o.out;
-  so.workers = o.workers;
-  so.laps = o.laps;
-  so.sets = o.sets;
-  so.seeds = o.seeds;
-  so.dry_run = o.dry_run;
-  so.quiet = o.quiet;
+  const StudyOptions& so = o.study;
   const int errors = run_study(so);
-  if (o.dry_run) return 0;
+  if (so.dry_run) return 0;
   if (!o.no_plot) {
     if (find_python().empty())
       fmt::print("no plots: no python3 with matplotlib (Debian's python3-matplotlib)\n");
-    else if (cmd_plot(o.out) != 0)
-      fmt::print(stderr, "warning: the plots failed; the results are in {}\n", o.out);
+    else if (cmd_plot(so.out.string()) != 0)
+      fmt::print(stderr, "warning: the plots failed; the results are in {}\n", so.out.string());
   }
   return errors ? 1 : 0;
 }

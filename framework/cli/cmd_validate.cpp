@@ -14,7 +14,8 @@ int cmd_validate(const std::string& file) {
   const bool risk = c.risk.enabled;
   fmt::print("{}: ok\n", file);
   fmt::print("  {} with {} ({} states, {} controls), backend {}\n", risk ? "RA-MPPI" : "MPPI",
-             c.dynamics.name(), c.state_dim(), c.control_dim(), s.backend);
+             c.dynamics.name(), c.state_dim(), c.control_dim(),
+             s.backend == BackendKind::cuda ? "cuda" : "cpu");
   fmt::print("  M = {} samples, K = {} steps of {} s, lambda = {}, gamma = {}, eta = {}\n",
              s.samples, s.horizon, s.dt_s, s.lambda, s.gamma, s.eta);
   auto list = [](const std::vector<CostTerm>& v) {

@@ -19,7 +19,7 @@ CommandConfig load_command_config(const std::string& config, const std::vector<s
     if (!backend.empty()) {
       if (backend != "cpu" && backend != "cuda")
         throw ConfigError(fmt::format("--backend {}: must be cpu or cuda", backend));
-      c.controller.settings.backend = backend;
+      c.controller.settings.backend = backend == "cuda" ? BackendKind::cuda : BackendKind::cpu;
     }
     if (adjust) adjust(c.controller);
     c.simulation = load_simulation_config(c.path, c.controller);

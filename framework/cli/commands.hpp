@@ -7,6 +7,7 @@
 
 #include "ramppi/config.hpp"
 #include "ramppi/sim/simulator.hpp"
+#include "ramppi/study/study.hpp"
 
 namespace ramppi::cli {
 
@@ -43,14 +44,14 @@ struct BenchOptions {
 };
 int cmd_bench(const BenchOptions& o);
 struct StudyCliOptions {
-  std::string file, out;
-  int workers = -1, laps = -1;
-  std::vector<std::string> sets;
-  std::vector<long long> seeds;
-  bool dry_run = false, quiet = false, no_plot = false;
+  StudyOptions study;  // the options run_study takes, bound to the command line directly
+  bool no_plot = false;
 };
 int cmd_study(const StudyCliOptions& o);
 int cmd_plot(const std::string& dir);
+// The declared settings of every table, as the markdown docs/config.md holds.
+std::string settings_schema_markdown();
+int cmd_config(bool schema);
 std::string find_python();  // a python3 with matplotlib, or ""
 
 }  // namespace ramppi::cli

@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(whole_at_least(0));
   bench->add_option("--samples", bo.samples, "Override controller.samples (M)");
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
-  bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda_fast_math = true (the CUDA backend's fast maths)");
+  bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda.fast_math = true (the CUDA backend's fast maths)");
   bench->add_option("--state", bo.state, "Run every iteration from this state (default: plant.initial_state)")
       ->delimiter(',');
   bench->add_flag("--diagnostics", bo.diagnostics,
@@ -82,16 +82,21 @@ int main(int argc, char** argv) {
   StudyCliOptions so;
   auto* study = app.add_subcommand(
       "study", "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots");
-  study->add_option("study", so.file, "Study file (TOML, docs/studies.md)")->required();
-  study->add_option("--out", so.out, "Output folder (points already finished there are kept)")->required();
-  study->add_option("--workers", so.workers, "Runs at once (default: the study's, else all cores)")
+  ramppi::StudyOptions& sto = so.study;
+  study->add_option("study", sto.file, "Study file (TOML, docs/studies.md)")->required();
+  study->add_option("--out", sto.out, "Output folder (points already finished there are kept)")->required();
+  study->add_option("--workers", sto.workers, "Runs at once (default: the study's, else all cores)")
       ->check(whole_at_least(1));
-  study->add_option("--laps", so.laps, "Override the study's laps")->check(whole_at_least(1));
-  study->add_option("--seeds", so.seeds, "Override the study's seeds")->delimiter(',');
-  study->add_option("--set", so.sets, "key=value override for every point (e.g. controller.backend=cuda)");
-  study->add_flag("--dry-run", so.dry_run, "List the points and check that each point's config loads; run nothing");
+  study->add_option("--laps", sto.laps, "Override the study's laps")->check(whole_at_least(1));
+  study->add_option("--seeds", sto.seeds, "Override the study's seeds")->delimiter(',');
+  study->add_option("--set", sto.sets, "key=value override for every point (e.g. controller.backend=cuda)");
+  study->add_flag("--dry-run", sto.dry_run, "List the points and check that each point's config loads; run nothing");
   study->add_flag("--no-plot", so.no_plot, "Do not draw the plots at the end");
-  study->add_flag("--quiet", so.quiet, "No progress line");
+  study->add_flag("--quiet", sto.quiet, "No progress line");
+
+  bool schema = false;
+  auto* config = app.add_subcommand("config", "The settings every config table declares (key, type, unit, range, default, meaning)");
+  config->add_flag("--schema", schema, "Print them as the markdown tables of docs/config.md");
 
   std::string plot_dir;
   auto* plot = app.add_subcommand("plot", "Draw the PNG plots of a study or run folder (matplotlib)");
@@ -109,6 +114,7 @@ int main(int argc, char** argv) {
     if (*bench) return cmd_bench(bo);
     if (*study) return cmd_study(so);
     if (*plot) return cmd_plot(plot_dir);
+    if (*config) return cmd_config(schema);
   } catch (const ramppi::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 2;

@@ -57,7 +57,7 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   p.N = c.risk.enabled ? s.rollouts : 0;
   p.K = s.horizon;
   p.with_mean = static_cast<int>(std::ceil((1.0 - s.eta) * s.samples - 1e-9));
-  p.integrated = s.exploration == "integrated";
+  p.integrated = s.exploration == Exploration::integrated;
   p.shift = s.shift;
   p.dt = s.dt_s;
   p.lambda = s.lambda;
@@ -122,7 +122,9 @@ class CudaBackend final : public Backend {
     FusedSource src = generate_fused_source(c);
     JitOptions opt;
     opt.arch = fmt::format("sm_{}{}", major, minor);
-    opt.fast_math = c.settings.cuda_fast_math;
+    opt.fast_math = c.settings.cuda.fast_math;
+    opt.max_registers = c.settings.cuda.max_registers;
+    opt.extra_flags = c.settings.cuda.extra_flags;
     JitResult jit = compile_fused(src.source, src.plugins, opt);
     jit_ms_ = jit.compile_ms;
     jit_cached_ = jit.from_cache;
@@ -131,9 +133,10 @@ class CudaBackend final : public Backend {
     load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load).count();
     // Plain MPPI with too few samples to fill the chip is latency-bound along each sample's
     // serial chain: the noise is then drawn by a separate kernel over all (m, k) first.
-    // RAMPPI_CUDA_PRESAMPLE=0/1 forces the choice.
-    presample_ = N == 0 && M <= 16384;
-    if (const char* e = std::getenv("RAMPPI_CUDA_PRESAMPLE")) presample_ = N == 0 && std::string(e) != "0";
+    // controller.cuda.presample forces the choice.
+    const CudaSettings& cs = c.settings.cuda;
+    presample_ = N == 0 && (cs.presample == CudaPresample::automatic ? M <= 16384
+                                                                      : cs.presample == CudaPresample::on);
     RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel"
                                                      : presample_ ? "ramppi_mppi_presampled_kernel"
                                                                   : "ramppi_mppi_kernel"));
@@ -141,9 +144,9 @@ class CudaBackend final : public Backend {
     // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
     // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
     // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
-    // so split from N = 256 on. RAMPPI_CUDA_RISK_LAYOUT=block|split forces one.
-    split_ = N >= 256;
-    if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
+    // so split from N = 256 on. controller.cuda.risk_layout forces one.
+    split_ = N > 0 && (cs.risk_layout == CudaRiskLayout::automatic ? N >= 256
+                                                                   : cs.risk_layout == CudaRiskLayout::split);
     if (split_) {
       RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
       // A block of 128 rollout threads spans at most this many samples, whose controls it
@@ -153,7 +156,7 @@ class CudaBackend final : public Backend {
       if (roll_smem_ > static_cast<size_t>(smem_optin))
         throw BackendError(fmt::format(
             "the split layout needs {} KB of shared memory per block for the controls of {} "
-            "samples (horizon {}), the device offers {} KB: use RAMPPI_CUDA_RISK_LAYOUT=block or "
+            "samples (horizon {}), the device offers {} KB: set controller.cuda.risk_layout = \"block\" or "
             "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
       if (roll_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
@@ -223,7 +226,7 @@ class CudaBackend final : public Backend {
     for (int k = 0; k < K; ++k)
       for (int j = 0; j < nu; ++j) v[k * nu + j] = c.settings.u_init[j];
     reset(v);
-    profile_ = std::getenv("RAMPPI_CUDA_PROFILE") != nullptr;
+    profile_ = c.settings.cuda.profile;
     if (profile_)
       for (auto& e : events_) RAMPPI_CU(d.cuEventCreate(&e, CU_EVENT_DEFAULT));
     setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

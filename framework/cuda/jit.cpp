@@ -45,13 +45,11 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   std::vector<std::string> opts = {"--gpu-architecture=" + o.arch, "-std=c++17", "-default-device",
                                    "--extra-device-vectorization"};
   if (o.fast_math) opts.push_back("--use_fast_math");
-  int maxreg = o.max_registers;
-  if (const char* e = std::getenv("RAMPPI_CUDA_MAXRREG")) maxreg = std::atoi(e);
-  if (maxreg > 0) opts.push_back(fmt::format("--maxrregcount={}", maxreg));
-  // RAMPPI_CUDA_JIT_FLAGS="--ftz=true --prec-div=false": extra NVRTC options, for measuring
-  // the pieces of fast math one at a time (docs/benchmarks.md). Part of the cache key.
-  if (const char* e = std::getenv("RAMPPI_CUDA_JIT_FLAGS")) {
-    std::string flags = e;
+  if (o.max_registers > 0) opts.push_back(fmt::format("--maxrregcount={}", o.max_registers));
+  // controller.cuda.extra_flags = "--ftz=true --prec-div=false": extra NVRTC options, for
+  // measuring the pieces of fast math one at a time (docs/benchmarks.md). Part of the cache key.
+  if (!o.extra_flags.empty()) {
+    const std::string& flags = o.extra_flags;
     for (size_t a = 0; (a = flags.find_first_not_of(' ', a)) != std::string::npos;) {
       const size_t b = std::min(flags.find(' ', a), flags.size());
       opts.push_back(flags.substr(a, b - a));

@@ -9,7 +9,8 @@ namespace ramppi::cuda {
 struct JitOptions {
   std::string arch = "sm_90";  // e.g. "sm_90" (H100); taken from the device at run time
   bool fast_math = false;
-  int max_registers = 0;       // 0 = the compiler's choice (env RAMPPI_CUDA_MAXRREG overrides)
+  int max_registers = 0;       // 0 = the compiler's choice
+  std::string extra_flags;     // more NVRTC options, space-separated
   bool use_cache = true;
   std::string cache_dir;       // "" = $RAMPPI_CACHE_DIR, else $XDG_CACHE_HOME/ramppi, else ~/.cache/ramppi
 };

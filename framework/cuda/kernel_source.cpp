@@ -15,7 +15,7 @@ namespace {
 //    literal, so the compiler folds them (an index parameter such as x_index then selects a
 //    register instead of forcing the state into local memory); changing a value recompiles
 //    (cached per source);
-//  - constant (RAMPPI_CUDA_PARAMS=constant): one constant-memory blob read at run time.
+//  - constant (controller.cuda.params = "constant"): one constant-memory blob read at run time.
 struct Blob {
   bool baked = true;
   std::vector<unsigned char> bytes;
@@ -77,7 +77,7 @@ std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool termin
 FusedSource generate_fused_source(const ControllerConfig& c) {
   FusedSource out;
   Blob blob;
-  if (const char* mode = std::getenv("RAMPPI_CUDA_PARAMS")) blob.baked = std::string(mode) != "constant";
+  blob.baked = c.settings.cuda.params == CudaParams::baked;
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   std::string s;
   s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";

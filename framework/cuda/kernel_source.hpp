@@ -5,7 +5,7 @@
 // a #line directive naming the plugin so compiler messages point at it), then the hooks
 // that call the configured plugin instances with their weights, then the generic kernels
 // (device/pipeline.cuh). Parameter values and cost weights are baked into the source as
-// literals (the compiler folds them); RAMPPI_CUDA_PARAMS=constant keeps parameters in a
+// literals (the compiler folds them); controller.cuda.params = "constant" keeps parameters in a
 // constant-memory blob (`ramppi_params`) instead.
 #pragma once
 #include <string>

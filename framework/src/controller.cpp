@@ -19,10 +19,12 @@ Controller Controller::from_toml(std::string_view text, const std::string& sourc
 
 Controller::Controller(ControllerConfig config)
     : config_(std::make_unique<ControllerConfig>(std::move(config))) {
-  const std::string& b = config_->settings.backend;
-  if (b != "cpu" && b != "cuda")
-    throw ConfigError(fmt::format("controller.backend = \"{}\": must be \"cpu\" or \"cuda\"", b));
-  backend_ = b == "cuda" ? make_cuda_backend(*config_) : make_cpu_backend(*config_);
+  // The same rules as the file loader's, for a config however it was made.
+  if (config_->dynamics.valid()) finalize_settings(config_->settings, config_->control_dim());
+  const std::string origin = config_->source.empty() ? std::string("C++") : config_->source.string();
+  check_controller_config(*config_, origin);
+  backend_ = config_->settings.backend == BackendKind::cuda ? make_cuda_backend(*config_)
+                                                        : make_cpu_backend(*config_);
 }
 
 Controller::Controller(Controller&&) noexcept = default;

@@ -124,7 +124,7 @@ class CpuBackend final : public Backend {
     const auto& s = c_.settings;
     float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
     float z[kMaxControlDim], eps[kMaxControlDim] = {0};
-    const bool integrated = s.exploration == "integrated";
+    const bool integrated = s.exploration == Exploration::integrated;
     for (int k = 0; k < K_; ++k) {
       RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
       for (int j = 0; j < nu_; ++j) z[j] = rng.normal();

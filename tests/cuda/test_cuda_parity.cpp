@@ -26,7 +26,7 @@ bool gpu_available(std::string& why) {
   if (state < 0) {
     try {
       auto cfg = ramppi::parse_world_config(ramppi::test::cuda_configs().front().second, "probe");
-      cfg.settings.backend = "cuda";
+      cfg.settings.backend = ramppi::BackendKind::cuda;
       ramppi::Controller c(std::move(cfg));
       state = 1;
     } catch (const ramppi::BackendError& e) {
@@ -52,7 +52,7 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
     CAPTURE(name);
     auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
     auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    gpu_cfg.settings.backend = "cuda";
+    gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
     const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
     const bool counting = name.rfind("chance", 0) == 0;
     ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
@@ -97,7 +97,7 @@ TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
   text.replace(text.find("samples = 256"), 13, "samples = 5000");  // several update blocks, a ragged tail
   auto a = ramppi::parse_world_config(text, "mppi");
   auto b = ramppi::parse_world_config(text, "mppi");
-  b.settings.backend = "cuda";
+  b.settings.backend = ramppi::BackendKind::cuda;
   ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
   const std::vector<float> x = {0, 0, 0, 0};
   const auto uc = cpu.compute(x), ug = gpu.compute(x);
@@ -130,9 +130,9 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
       c->settings.samples = 256;
       c->settings.rollouts = 64;
     }
-    a.settings.backend = "cpu";
-    b.settings.backend = "cuda";
-    b.settings.cuda_fast_math = fast;
+    a.settings.backend = ramppi::BackendKind::cpu;
+    b.settings.backend = ramppi::BackendKind::cuda;
+    b.settings.cuda.fast_math = fast;
     ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
     const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
     const auto uc = cpu.compute(x), ug = gpu.compute(x);
@@ -189,7 +189,7 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
         text.replace(text.find("samples = 256"), 13, "samples = 48");
         auto a = ramppi::parse_world_config(text, "sort");
         auto b = ramppi::parse_world_config(text, "sort");
-        b.settings.backend = "cuda";
+        b.settings.backend = ramppi::BackendKind::cuda;
         ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
         const std::vector<float> x = {0, 0, 0, 0};
         cpu.compute(x);
@@ -222,7 +222,7 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   const std::string text = ramppi::test::cuda_configs().front().second;
   auto a = ramppi::parse_world_config(text, "cpu");
   auto b = ramppi::parse_world_config(text, "cuda");
-  b.settings.backend = "cuda";
+  b.settings.backend = ramppi::BackendKind::cuda;
   ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
   const std::vector<float> x = {0, 0, 0, 0};
   for (int it = 0; it < 3; ++it) {
@@ -239,7 +239,7 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   const auto u_next = gpu.compute(x);
   const std::vector<float> S_next = gpu.diagnostics().cost;
   auto c = ramppi::parse_world_config(text, "cuda-restart");
-  c.settings.backend = "cuda";
+  c.settings.backend = ramppi::BackendKind::cuda;
   ramppi::Controller fresh(std::move(c));
   fresh.restart(Vg, next);
   const auto u_again = fresh.compute(x);

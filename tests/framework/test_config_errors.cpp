@@ -1,10 +1,12 @@
 // Every config error has a message that says what, where (file:line:column) and what to do.
 #include <doctest/doctest.h>
 
+#include <functional>
 #include <string>
 
 #include "ramppi/sim/world.hpp"
 #include "ramppi/config.hpp"
+#include "ramppi/controller.hpp"
 
 namespace {
 
@@ -80,8 +82,8 @@ TEST_CASE("types are exact") {
 }
 
 TEST_CASE("ranges are checked") {
-  CHECK(has(error_of(with("samples = 8", "samples = 0")), "controller.samples = 0: must be >= 1"));
-  CHECK(has(error_of(with("samples = 8", "samples = 8\nrollouts = -1")), "controller.rollouts = -1: must be >= 0"));
+  CHECK(has(error_of(with("samples = 8", "samples = 0")), "controller.samples = 0: must be in [1, 16777216]"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nrollouts = -1")), "controller.rollouts = -1: must be in [0, 65536]"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = -1.0")), "controller.lambda = -1.0: must be > 0"));
   CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = 0.0")), "must be > 0"));
   CHECK(has(error_of(with("horizon = 5", "horizon = 0")), "controller.horizon = 0: must be in [1, 100000]"));
@@ -130,4 +132,50 @@ TEST_CASE("enum parameters name their choices") {
 TEST_CASE("plugin-specific validation runs") {
   const auto m = error_of(with("", "\n[disturbance]\nplugin = \"gaussian\"\nstd = [1.0, 2.0]\n"));
   CHECK(has(m, "plugin 'gaussian'"));
+}
+
+TEST_CASE("one route: a config built in C++ is checked by the Controller with the loader's rules") {
+  auto error_of_built = [](const std::function<void(ramppi::ControllerConfig&)>& change) {
+    ramppi::ControllerConfig c = ramppi::parse_controller_config(kBase, "c.toml");
+    c.source.clear();  // made in code: the message names C++
+    change(c);
+    try {
+      ramppi::Controller controller(std::move(c));
+    } catch (const ramppi::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(error_of_built([](auto&) {}) == "");
+  // The same rule and words as the file's "samples = 0" (above), said of C++.
+  CHECK(has(error_of_built([](auto& c) { c.settings.samples = 0; }),
+            "C++: controller.samples = 0: must be in [1, 16777216]"));
+  CHECK(has(error_of_built([](auto& c) { c.settings.eta = 1.f; }), "C++: controller.eta = 1: must be in [0, 1)"));
+  CHECK(has(error_of_built([](auto& c) { c.settings.gamma = 5.f; }), "must be in [0, lambda]"));
+  // An empty Sigma_eps (read out of bounds in the CPU backend before) is refused.
+  CHECK(has(error_of_built([](auto& c) { c.settings.control_cov.clear(); }), "needs control_std"));
+  CHECK(has(error_of_built([](auto& c) { c.settings.u_max = {1.f}; }), "controller.u_max: needs 2 numbers"));
+  CHECK(has(error_of_built([](auto& c) { c.settings.cuda.max_registers = 1000; }),
+            "C++: controller.cuda.max_registers = 1000: must be in [0, 255]"));
+  // Built from control_std alone (no control_cov): the constructor derives Sigma_eps.
+  CHECK(error_of_built([](auto& c) {
+          c.settings.control_cov.clear();
+          c.settings.control_std = {1.0, 2.0};
+        }) == "");
+}
+
+TEST_CASE("integers are checked as 64-bit values before they are narrowed") {
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nthreads = 4294967297")),
+            "controller.threads = 4294967297: must be in [0, 1024]"));
+  CHECK(has(error_of(with("samples = 8", "samples = 4294967297")), "must be in [1, 16777216]"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\nlambda = inf")), "controller.lambda = inf: must be > 0"));
+  CHECK(has(error_of(with("samples = 8", "samples = 8\ndt_s = 1e39")), "as a 32-bit float"));
+}
+
+TEST_CASE("[controller.cuda] is a validated table, not environment variables") {
+  CHECK(error_of(with("", "\n[controller.cuda]\nrisk_layout = \"split\"\nfast_math = true\n")) == "");
+  CHECK(has(error_of(with("", "\n[controller.cuda]\nrisk_layout = \"splt\"\n")),
+            "c.toml:13:15: controller.cuda.risk_layout = \"splt\": must be one of \"auto\", \"block\" or \"split\""));
+  CHECK(has(error_of(with("", "\n[controller.cuda]\nfastmath = true\n")),
+            "unknown key 'fastmath' in [controller.cuda] (did you mean 'fast_math'?)"));
 }

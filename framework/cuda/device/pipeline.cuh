@@ -249,7 +249,7 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   risk_stage(m, red[35], sL, sP, keys, red, S, rho, St);
 }
 
-// RA-MPPI, split layout (RAMPPI_CUDA_RISK_LAYOUT=split): two kernels instead of one, so the
+// RA-MPPI, split layout (controller.cuda.risk_layout = "split"): two kernels instead of one, so the
 // rollouts are a flat grid of M (N + 1) threads with no barrier inside the rollouts and no
 // idle lanes.
 // 1. every rollout, thread t = m (N + 1) + n (n = N the nominal one), into S and L, P [M][N].

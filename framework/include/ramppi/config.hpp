@@ -26,38 +26,58 @@
 
 namespace ramppi {
 
-// Algorithm 1's parameters; each field's comment: meaning, unit, range, default's origin.
+// Every field below is declared once, with its key, unit, range and doc, in
+// src/controller_settings.cpp (docs/config.md's tables and `ramppi config --schema` are made
+// from those declarations); the comments here say only what the code needs to know.
+
+enum class BackendKind { cpu, cuda };
+// How eps^m_k is drawn: white (the paper), eps_k ~ N(0, Sigma_eps) per step; integrated (the
+// authors' platform), eps_k = eps_{k-1} + xi_k dt_s, Sigma_eps the covariance of the rate.
+enum class Exploration { white, integrated };
+
+// [controller.cuda]: how the CUDA backend compiles and lays out its kernels.
+enum class CudaRiskLayout { automatic, block, split };
+enum class CudaPresample { automatic, on, off };
+enum class CudaParams { baked, constant };
+struct CudaSettings {
+  bool fast_math = false;                 // --use_fast_math
+  CudaRiskLayout risk_layout = CudaRiskLayout::automatic;
+  CudaPresample presample = CudaPresample::automatic;
+  CudaParams params = CudaParams::baked;  // parameter values as literals, or in constant memory
+  int max_registers = 0;                  // --maxrregcount; 0 = the compiler's choice
+  std::string extra_flags;                // more NVRTC options, space-separated
+  bool profile = false;                   // time each kernel with CUDA events
+};
+
+// Algorithm 1's parameters.
 struct ControllerSettings {
-  std::string backend = "cpu";  // "cpu" or "cuda"
+  BackendKind backend = BackendKind::cpu;
   int threads = 0;              // CPU worker threads; 0 = all hardware threads
-  int samples = 1024;           // M, sampled control sequences, >= 1 (paper: 1024)
-  int rollouts = 0;             // N, disturbed rollouts per sample, >= 0; 0 = plain MPPI
-  int horizon = 30;             // K, steps, >= 1 (paper: 30)
-  float dt_s = 0.02f;           // DT, controller step, s, > 0 (paper: 0.02)
-  float lambda = 0.35f;         // inverse temperature of the weights, > 0 (paper: 0.35)
-  float gamma = 0.0f;           // control-cost weight, in [0, lambda]
-  float eta = 0.2f;             // fraction of zero-mean samples, in [0, 1) (paper: 0.2)
-  unsigned long long seed = 1;  // seed of every random number of the controller
-  bool shift = true;            // warm start: shift the mean sequence one step after use
-  // How eps^m_k is drawn. "white" (the paper): eps_k ~ N(0, Sigma_eps) independently per
-  // step. "integrated" (the authors' platform): eps_k = eps_{k-1} + xi_k dt_s with
-  // xi_k ~ N(0, Sigma_eps), i.e. Sigma_eps is the covariance of the control *rate* (1/s);
-  // perturbations then persist along the horizon, which finds sustained manoeuvres.
-  std::string exploration = "white";
-  // CUDA backend: compile the fused kernels with --use_fast_math (faster special functions,
-  // less accurate: results move further from the CPU backend's; docs/benchmarks.md).
-  bool cuda_fast_math = false;
-  std::vector<float> control_cov;  // Sigma_eps, nu x nu row-major, symmetric positive definite
+  int samples = 1024;           // M
+  int rollouts = 0;             // N; 0 = plain MPPI
+  int horizon = 30;             // K
+  float dt_s = 0.02f;
+  float lambda = 0.35f;
+  float gamma = 0.0f;
+  float eta = 0.2f;
+  unsigned long long seed = 1;
+  bool shift = true;
+  Exploration exploration = Exploration::white;
+  CudaSettings cuda;
+  // Sigma_eps: control_std (diagonal, nu values) or control_cov (nu x nu row-major, symmetric
+  // positive definite), exactly one; finalize_settings() fills control_cov from control_std.
+  std::vector<double> control_std;
+  std::vector<float> control_cov;
   std::vector<float> u_min, u_max;  // control limits, nu each, u_min < u_max
-  std::vector<float> u_init;        // initial mean control, nu (default 0, clamped)
+  std::vector<float> u_init;        // initial mean control, nu; empty: 0 moved into the limits
 };
 
 // The risk stage (Algorithm 1 lines 16-21).
 struct RiskSettings {
   bool enabled = false;       // a risk plugin is named and rollouts > 0
-  float bound = 0.5f;         // C_u: the penalty applies when rho_m > C_u
-  float penalty = 10.0f;      // A >= 0 (paper: 10)
-  float variance_scale = 1.f; // B >= 0: L_a = B (L - mean L) + mean L, the paper's (18)
+  float bound = 0.5f;         // C_u
+  float penalty = 10.0f;      // A
+  float variance_scale = 1.f; // B
 };
 
 struct CostTerm {
@@ -84,6 +104,19 @@ struct ControllerConfig {
   int state_dim() const { return dynamics.descriptor().dynamics->state_dim; }
   int control_dim() const { return dynamics.descriptor().dynamics->control_dim; }
 };
+
+// The declarations of [controller], [controller.risk] and [controller.cuda].
+template <class T>
+class Settings;
+const Settings<ControllerSettings>& controller_settings();
+const Settings<RiskSettings>& risk_settings();
+const Settings<CudaSettings>& cuda_settings();
+
+// Derived values a config may leave out: control_cov from control_std, u_init from the limits.
+void finalize_settings(ControllerSettings& s, int control_dim);
+// Checks a config however it was made, with the rules of the file loader; `origin` names it in
+// the message ("C++" for a ControllerConfig built in code). Throws ConfigError.
+void check_controller_config(const ControllerConfig& c, const std::string& origin);
 
 // What a program adds to the config file beyond the controller: how to read [world] into the
 // world the costs see, and the top-level tables it reads itself (e.g. "plant", "run"). Without

@@ -35,6 +35,7 @@ class PluginInstance {
   PluginInstance() = default;
   explicit PluginInstance(const LoadedPlugin& plugin);  // defaults
 
+  bool valid() const { return plugin_.descriptor != nullptr; }  // a plugin is loaded
   const PluginDescriptor& descriptor() const { return *plugin_.descriptor; }
   const std::filesystem::path& file() const { return plugin_.file; }
   const std::string& name() const { return name_; }

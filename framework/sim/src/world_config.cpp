@@ -41,22 +41,17 @@ WorldData read_world(const toml::table& t, const std::string& source,
   if (const toml::table* ro = r.get_table("random_obstacles")) {
     TableReader rr(*ro, source, "world.random_obstacles");
     if (!track) rr.fail_here("random obstacles are drawn on the track: set world.track first");
-    const long long count = rr.int_or("count", 10);
-    rr.require(count >= 0 && count <= 10000, "count", "must be in [0, 10000]");
-    const double radius = rr.float_or("radius_m", 0.1);
-    rr.require(radius > 0, "radius_m", "must be > 0");
-    const long long seed = rr.int_or("seed", 1);
-    rr.require(seed >= 0, "seed", "must be >= 0");
-    const double spacing = rr.float_or("min_spacing_m", 4 * radius);
-    rr.require(spacing >= 0, "min_spacing_m", "must be >= 0");
-    const double clearance = rr.float_or("start_clearance_m", 1.0);
-    rr.require(clearance >= 0, "start_clearance_m", "must be >= 0");
-    const double margin = rr.float_or("lateral_margin_m", 0.0);
-    rr.require(margin >= 0, "lateral_margin_m", "must be >= 0");
+    RandomObstacleSettings o;
+    random_obstacle_settings().read(rr, o, ValidateContext{0, 0});
+    const double radius = o.radius_m;
+    const auto seed = static_cast<unsigned long long>(o.seed);
+    const long long count = o.count;
+    const double spacing = o.min_spacing_m < 0 ? 4.0 * o.radius_m : o.min_spacing_m;
+    const double clearance = o.start_clearance_m, margin = o.lateral_margin_m;
     rr.finish();
     try {
       auto drawn = random_obstacles(*track, static_cast<int>(count), static_cast<float>(radius),
-                                    static_cast<unsigned long long>(seed),
+                                    seed,
                                     static_cast<float>(spacing), static_cast<float>(clearance),
                                     static_cast<float>(margin));
       w.obstacles.insert(w.obstacles.end(), drawn.begin(), drawn.end());

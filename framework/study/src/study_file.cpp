@@ -114,34 +114,17 @@ Study load_study(const StudyOptions& o) {
   const toml::table* s = top.get_table("study");
   if (!s) top.fail_here("a study file needs a [study] table with base = \"<config file>\"");
   TableReader r(*s, source, "study");
-  auto base = r.get_string("base");
-  if (!base) r.fail_here("[study] needs base = \"<config file>\" (relative to the study file)");
-  st.base = fs::path(*base).is_absolute() ? fs::path(*base) : st.dir / *base;
+  if (!r.has("base")) r.fail_here("[study] needs base = \"<config file>\" (relative to the study file)");
+  StudySettings ss;
+  study_settings().read(r, ss, ValidateContext{0, 0});
+  st.base = fs::path(ss.base).is_absolute() ? fs::path(ss.base) : st.dir / ss.base;
   if (!fs::exists(st.base)) r.fail("base", fmt::format("{} does not exist", st.base.string()));
-  if (auto a = r.get_array("seeds")) {
-    st.seeds.clear();
-    for (auto& n : *a) {
-      auto v = n.as_integer();
-      if (!v || v->get() < 0) r.fail("seeds", "must be a list of integers >= 0");
-      st.seeds.push_back(v->get());
-    }
-    if (st.seeds.empty()) r.fail("seeds", "needs at least one seed");
-  }
-  if (auto a = r.get_array("seed_keys")) {
-    st.seed_keys.clear();
-    for (auto& n : *a) {
-      auto v = n.as_string();
-      if (!v) r.fail("seed_keys", "must be a list of dotted keys (strings)");
-      st.seed_keys.push_back(v->get());
-    }
-  }
-  st.laps = static_cast<int>(r.int_or("laps", -1));
-  r.require(st.laps == -1 || st.laps >= 1, "laps", "must be >= 1");
-  st.max_lap_s = r.float_or("max_lap_s", st.max_lap_s);
-  r.require(st.max_lap_s > 0, "max_lap_s", "must be > 0");
-  st.workers = static_cast<int>(r.int_or("workers", 0));
-  r.require(st.workers >= 0, "workers", "must be >= 0 (0 = hardware threads)");
-  st.baseline_total = r.bool_or("baseline_total_trajectories", true);
+  st.seeds = ss.seeds;
+  st.seed_keys = ss.seed_keys;
+  st.laps = ss.laps;
+  st.max_lap_s = ss.max_lap_s;
+  st.workers = ss.workers;
+  st.baseline_total = ss.baseline_total_trajectories;
   r.finish();
 
   if (const toml::table* t = top.get_table("set")) {
@@ -216,3 +199,31 @@ Study load_study(const StudyOptions& o) {
 
 
 }  // namespace ramppi::detail
+
+namespace ramppi {
+
+const Settings<StudySettings>& study_settings() {
+  using S = StudySettings;
+  static const Settings<S> table =
+      Settings<S>("study", "a study: points = the base config with each combination of the axes, per seed")
+          .text("base", &S::base, "the config every point starts from, relative to the study file")
+          .default_is("required")
+          .integers("seeds", &S::seeds, "each point runs once per seed", at_least(0))
+          .strings("seed_keys", &S::seed_keys, "the config keys a seed sets")
+          .integer("laps", &S::laps, "", "run.laps of every point; -1 = the base config's", closed(-1, 1000000))
+          .rule([](const S& s, const ValidateContext&) -> std::optional<SettingIssue> {
+            if (s.laps == 0) return SettingIssue{"laps", "must be >= 1 (or -1: the base config's)"};
+            return std::nullopt;
+          })
+          .number("max_lap_s", &S::max_lap_s, "s", "time allowed per lap: sets run.duration_s",
+                  greater_than(0))
+          .integer("workers", &S::workers, "",
+                   "points run at once; 0 = hardware threads (each point's controller gets "
+                   "hardware threads / workers unless [set] sets controller.threads)",
+                   closed(0, 4096))
+          .flag("baseline_total_trajectories", &S::baseline_total_trajectories,
+                "plain-MPPI points (risk = false) get M x N samples, the total of the RA-MPPI points");
+  return table;
+}
+
+}  // namespace ramppi

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "ramppi/controller.hpp"
+#include "ramppi/settings.hpp"
 
 namespace ramppi {
 
@@ -70,6 +71,12 @@ struct SimulationConfig {
   PlantSettings plant;
   RunSettings run;
 };
+
+// The declarations of [plant] and [run] (settings.hpp; docs/config.md is made from them), and
+// every table the simulation declares ([world.random_obstacles], [plant], [run]).
+const Settings<PlantSettings>& plant_settings();
+const Settings<RunSettings>& run_settings();
+std::vector<const SettingsSchema*> simulation_settings();
 
 // Reads [plant] and [run] of a controller config file (the controller part is read by
 // load_controller_config). Throws ConfigError.

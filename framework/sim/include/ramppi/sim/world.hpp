@@ -7,9 +7,21 @@
 #include <string>
 
 #include "ramppi/config.hpp"
+#include "ramppi/settings.hpp"
 #include "ramppi/sim/track.hpp"
 
 namespace ramppi {
+
+// [world.random_obstacles] (declared in sim_settings.cpp).
+struct RandomObstacleSettings {
+  int count = 10;
+  float radius_m = 0.1f;
+  long long seed = 1;
+  float min_spacing_m = -1.f;  // < 0: 4 radius_m
+  float start_clearance_m = 1.f;
+  float lateral_margin_m = 0.f;
+};
+const Settings<RandomObstacleSettings>& random_obstacle_settings();
 
 // What load_controller_config needs to read a config with [world], [plant] and [run].
 ConfigExtensions world_config_extensions();

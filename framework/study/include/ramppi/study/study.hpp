@@ -29,9 +29,22 @@
 #include <string>
 #include <vector>
 
+#include "ramppi/settings.hpp"
 #include "ramppi/sim/simulator.hpp"
 
 namespace ramppi {
+
+// [study] (declared in study_file.cpp; docs/config.md and `ramppi config --schema` are made from it).
+struct StudySettings {
+  std::string base;
+  std::vector<long long> seeds{1};
+  std::vector<std::string> seed_keys{"plant.seed", "controller.seed"};
+  int laps = -1;
+  double max_lap_s = 20;
+  int workers = 0;
+  bool baseline_total_trajectories = true;
+};
+const Settings<StudySettings>& study_settings();
 
 struct StudyOptions {
   std::filesystem::path file, out;
