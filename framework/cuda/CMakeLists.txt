@@ -27,7 +27,7 @@ add_library(ramppi_cuda SHARED cuda_backend.cpp driver_api.cpp jit.cpp kernel_so
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_headers.cpp)
 target_include_directories(ramppi_cuda PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${dev} ${sdk}
   ${CUDAToolkit_INCLUDE_DIRS})
-target_link_libraries(ramppi_cuda PRIVATE ramppi_framework fmt::fmt Eigen3::Eigen CUDA::nvrtc ${CMAKE_DL_LIBS})
+target_link_libraries(ramppi_cuda PRIVATE ramppi_framework fmt::fmt CUDA::nvrtc ${CMAKE_DL_LIBS})
 set_target_properties(ramppi_cuda PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/framework
   BUILD_RPATH "${CUDAToolkit_LIBRARY_DIR}" INSTALL_RPATH "${CUDAToolkit_LIBRARY_DIR}")

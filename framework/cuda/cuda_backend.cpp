@@ -6,9 +6,6 @@
 // the control), one stream synchronisation. No allocation after construction.
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +17,7 @@
 #include "jit.hpp"
 #include "kernel_source.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/pipeline_plan.hpp"
 #include "ramppi/world_data.hpp"
 
 namespace ramppi::cuda {
@@ -56,7 +54,8 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   p.M = s.samples;
   p.N = c.risk.enabled ? s.rollouts : 0;
   p.K = s.horizon;
-  p.with_mean = static_cast<int>(std::ceil((1.0 - s.eta) * s.samples - 1e-9));
+  const PipelinePlan plan = make_pipeline_plan(c);
+  p.with_mean = plan.with_mean;
   p.integrated = s.exploration == Exploration::integrated;
   p.shift = s.shift;
   p.dt = s.dt_s;
@@ -66,14 +65,10 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   p.penalty = c.risk.penalty;
   p.variance_scale = c.risk.variance_scale;
   p.seed = s.seed;
-  Eigen::MatrixXd S(nu, nu);
-  for (int i = 0; i < nu * nu; ++i) S(i / nu, i % nu) = s.control_cov[i];
-  const Eigen::MatrixXd L = S.llt().matrixL();
-  const Eigen::MatrixXd Si = S.inverse();
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nu; ++j) {
-      p.chol[i * kMaxControlDim + j] = static_cast<float>(L(i, j));
-      p.sigma_inv[i * kMaxControlDim + j] = static_cast<float>(Si(i, j));
+      p.chol[i * kMaxControlDim + j] = plan.chol[i * nu + j];
+      p.sigma_inv[i * kMaxControlDim + j] = plan.sigma_inv[i * nu + j];
     }
   for (int j = 0; j < nu; ++j) {
     p.u_min[j] = s.u_min[j];
@@ -222,10 +217,7 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(d.cuStreamCreate(&stream_, CU_STREAM_NON_BLOCKING));
     std::vector<float> zeros(M, 0.f);
     RAMPPI_CU(d.cuMemcpyHtoD(d_rho_.get(), zeros.data(), M * 4ull));
-    std::vector<float> v(knu);
-    for (int k = 0; k < K; ++k)
-      for (int j = 0; j < nu; ++j) v[k * nu + j] = c.settings.u_init[j];
-    reset(v);
+    reset(make_pipeline_plan(c).initial_mean_sequence);
     profile_ = c.settings.cuda.profile;
     if (profile_)
       for (auto& e : events_) RAMPPI_CU(d.cuEventCreate(&e, CU_EVENT_DEFAULT));

@@ -1,4 +1,5 @@
 #include "ramppi/controller.hpp"
+#include "ramppi/pipeline_plan.hpp"
 
 #include <fmt/format.h>
 
@@ -47,11 +48,7 @@ std::vector<float> Controller::compute(std::span<const float> x) {
 }
 
 void Controller::reset() {
-  const auto& s = config_->settings;
-  std::vector<float> v(static_cast<size_t>(s.horizon) * control_dim());
-  for (int k = 0; k < s.horizon; ++k)
-    for (int j = 0; j < control_dim(); ++j) v[k * control_dim() + j] = s.u_init[j];
-  restart(v, 0);
+  restart(make_pipeline_plan(*config_).initial_mean_sequence, 0);
 }
 
 void Controller::restart(std::span<const float> mean_sequence, unsigned iteration) {

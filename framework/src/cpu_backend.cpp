@@ -6,14 +6,12 @@
 // Every random number comes from Philox keyed by (seed, purpose, iteration, m, n, k), and
 // every reduction over samples runs serially in sample order, so results are bit-identical
 // for any thread count.
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "ramppi/controller.hpp"
+#include "ramppi/pipeline_plan.hpp"
 #include "ramppi/sdk/philox.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/sdk/risk_stage.hpp"
@@ -40,22 +38,12 @@ class CpuBackend final : public Backend {
         nx_(c.state_dim()),
         nu_(c.control_dim()),
         pool_(c.settings.threads) {
-    const int nu = nu_;
-    Eigen::MatrixXd S(nu, nu);
-    for (int i = 0; i < nu * nu; ++i) S(i / nu, i % nu) = c.settings.control_cov[i];
-    Eigen::MatrixXd L = S.llt().matrixL();
-    Eigen::MatrixXd Si = S.inverse();
-    chol_.resize(nu * nu);
-    sigma_inv_.resize(nu * nu);
-    for (int i = 0; i < nu * nu; ++i) {
-      chol_[i] = static_cast<float>(L(i / nu, i % nu));
-      sigma_inv_[i] = static_cast<float>(Si(i / nu, i % nu));
-    }
-    with_mean_ = static_cast<int>(std::ceil((1.0 - c.settings.eta) * M_ - 1e-9));
-    V_.resize(K_ * nu);
-    for (int k = 0; k < K_; ++k)
-      for (int j = 0; j < nu; ++j) V_[k * nu + j] = c.settings.u_init[j];
-    U_.resize(static_cast<size_t>(M_) * K_ * nu);
+    const PipelinePlan plan = make_pipeline_plan(c);
+    chol_ = plan.chol;
+    sigma_inv_ = plan.sigma_inv;
+    with_mean_ = plan.with_mean;
+    V_ = plan.initial_mean_sequence;
+    U_.resize(static_cast<size_t>(M_) * K_ * nu_);
     S_.resize(M_);
     rho_.assign(M_, 0.f);
     St_.resize(M_);
