@@ -237,7 +237,7 @@ class CudaBackend final : public Backend {
                         : std::string(),
                  prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
-    // The module stays loaded with the primary context until process exit (anchors.md).
+    // The module stays loaded with the primary context until process exit: unloading it under a live context crashes at exit.
   }
 
   std::string name() const override { return "cuda"; }

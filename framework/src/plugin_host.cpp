@@ -49,7 +49,7 @@ std::vector<fs::path> default_plugin_search_path() {
 PluginHost::PluginHost(std::vector<fs::path> search_path) : search_path_(std::move(search_path)) {}
 
 // Libraries are deliberately never unloaded: device code and static objects they
-// registered must outlive every user (see anchors.md on dlclose with a live CUDA context).
+// registered must outlive every user (unloading a library while a CUDA context still refers to code from it crashes at exit).
 PluginHost::~PluginHost() {
   for (auto& [k, l] : libraries_) new boost::dll::shared_library(std::move(l->lib));
 }

@@ -28,7 +28,7 @@ RAMPPI_HD inline float clampf(float v, float lo, float hi) { return fminf(fmaxf(
 
 // A read of data that stays constant while a kernel runs (the track grid, obstacles): on the
 // device through the read-only data cache (a global, non-coherent load instead of a generic
-// one); a plain read on the host. -DRAMPPI_NO_LDG (RAMPPI_CUDA_JIT_FLAGS) turns it off.
+// one); a plain read on the host. -DRAMPPI_NO_LDG (controller.cuda.extra_flags) turns it off.
 RAMPPI_HD inline float read_only(const float* p) {
 #if defined(__CUDA_ARCH__) && !defined(RAMPPI_NO_LDG)
   return __ldg(p);
