@@ -130,8 +130,7 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   else
     hooks += fmt::format(
         "__device__ __forceinline__ void hook_disturbed_step(const float* x, const float* u, const float* w, "
-        "const float* g, float dt, float* xn) {{\n  {}::step({}, x, u, dt, xn);\n"
-        "  for (int i = 0; i < RAMPPI_NX; ++i) xn[i] += g[i] * w[i];\n}}\n",
+        "const float* g, float dt, float* xn) {{\n  ramppi::additive_disturbed_step<{}>({}, x, u, w, g, dt, xn);\n}}\n",
         c.dynamics.descriptor().device_type, dyn_params);
   hooks += "__device__ __forceinline__ float hook_running(const ramppi::CostContext& ctx, const float* x, "
            "const float* u, int k) {\n" + cost_sum(c.running, blob, false) + "}\n";

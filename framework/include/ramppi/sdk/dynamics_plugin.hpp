@@ -12,6 +12,7 @@
 //                                        float* x_next);
 // Register with RAMPPI_DYNAMICS_PLUGIN(Math, "name", "state names", "control names", "doc").
 #pragma once
+#include "integrators.hpp"
 #include "params.hpp"
 
 namespace ramppi {
@@ -30,8 +31,7 @@ RAMPPI_HD inline void disturbed_step(const typename M::Params& p, const float* x
   if constexpr (has_custom_disturbed_step<M>::value) {
     M::disturbed_step(p, x, u, w, g, dt, x_next);
   } else {
-    M::step(p, x, u, dt, x_next);
-    for (int i = 0; i < M::kStateDim; ++i) x_next[i] += g[i] * w[i];
+    additive_disturbed_step<M>(p, x, u, w, g, dt, x_next);
   }
 }
 

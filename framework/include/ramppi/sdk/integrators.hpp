@@ -40,4 +40,15 @@ RAMPPI_HD inline void integrate(int method, int substeps, float dt, const float*
   for (int i = 0; i < N; ++i) x_next[i] = s[i];
 }
 
+// The default disturbed step of the risk rollouts and the plant, x~' = F(x~, u) + g .* w, for
+// a math type M with M::step and M::kStateDim. Written once: the CPU backend
+// (dynamics_plugin.hpp's disturbed_step) and the fused CUDA kernel (kernel_source.cpp) call it.
+template <class M, class P>
+RAMPPI_HD inline void additive_disturbed_step(const P& p, const float* x, const float* u,
+                                              const float* w, const float* g, float dt,
+                                              float* x_next) {
+  M::step(p, x, u, dt, x_next);
+  for (int i = 0; i < M::kStateDim; ++i) x_next[i] += g[i] * w[i];
+}
+
 }  // namespace ramppi
