@@ -5,7 +5,8 @@
 set(sdk ${PROJECT_SOURCE_DIR}/framework/include/ramppi/sdk)
 set(dev ${CMAKE_CURRENT_SOURCE_DIR}/device)
 set(headers
-  hd.hpp=${sdk}/hd.hpp philox.hpp=${sdk}/philox.hpp world.hpp=${sdk}/world.hpp
+  hd.hpp=${sdk}/hd.hpp philox.hpp=${sdk}/philox.hpp distributions.hpp=${sdk}/distributions.hpp
+  world.hpp=${sdk}/world.hpp
   integrators.hpp=${sdk}/integrators.hpp risk_stage.hpp=${sdk}/risk_stage.hpp
   block_reduce.cuh=${dev}/block_reduce.cuh block_samples.cuh=${dev}/block_samples.cuh
   pipeline_settings.hpp=${dev}/pipeline_settings.hpp

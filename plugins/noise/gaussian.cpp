@@ -21,7 +21,7 @@ struct GaussianNoise {
         v = 0.f;
         for (int j = 0; j <= i; ++j) v += p.chol[i * dim + j] * z[j];
       }
-      w[i] = (p.n_std == 1 ? p.std[0] : p.std[i]) * v;
+      w[i] = ramppi::per_component(p.std, p.n_std, i) * v;
     }
   }
 };
@@ -37,11 +37,7 @@ RAMPPI_PARAMS(GaussianNoise,
 RAMPPI_VALIDATE(GaussianNoise, p, ctx) {
   thread_local char msg[200];
   const int d = ctx.state_dim;
-  if (p.n_std != 1 && (d <= 0 || p.n_std != d)) {
-    std::snprintf(msg, sizeof msg, "std has %d entries: give 1 (all components) or state_dim = %d",
-             p.n_std, d);
-    return msg;
-  }
+  if (const char* e = ramppi::check_per_component_count("std", p.n_std, d)) return e;
   if (p.n_chol == 0) return nullptr;
   if (d <= 0 || p.n_chol != d * d) {
     std::snprintf(msg, sizeof msg, "chol has %d entries: must be state_dim^2 = %d (row-major)",

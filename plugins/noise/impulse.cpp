@@ -1,8 +1,5 @@
 // Impulse disturbance (the paper's third noise): with probability p per step a jump of
 // magnitude a in a direction uniform on the unit sphere of the chosen components, else 0.
-#include <cmath>
-#include <cstdio>
-
 #include <ramppi/plugin.hpp>
 
 RAMPPI_DEVICE_CODE(ImpulseNoise,
@@ -15,26 +12,14 @@ struct ImpulseNoise {
   };
   RAMPPI_HD static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
     for (int i = 0; i < dim; ++i) w[i] = 0.f;
-    const int m = p.n_components > 0 ? p.n_components : dim;
+    const int m = ramppi::selected_count(p.n_components, dim);
     // The direction is drawn whether or not the jump happens: the same stream then gives the
     // same directions for every p (common random numbers when comparing rates).
     const bool jump = rng.uniform() < p.p;
     float z[ramppi::kMaxStateDim];
-    float norm2 = 0.f;
-    for (int c = 0; c < m; ++c) {
-      z[c] = rng.normal();
-      norm2 += z[c] * z[c];
-    }
-    if (!jump || m == 0) return;
-    if (!(norm2 > 0.f)) {  // probability ~0; keep the magnitude exact anyway
-      z[0] = 1.f;
-      norm2 = 1.f;
-    }
-    const float scale = p.a / sqrtf(norm2);
-    for (int c = 0; c < m; ++c) {
-      const int i = p.n_components > 0 ? static_cast<int>(p.components[c]) : c;
-      if (i < dim) w[i] = scale * z[c];
-    }
+    const float scale = ramppi::sphere_normals(rng, m, p.a, z);
+    if (!jump) return;
+    ramppi::scatter_components(z, scale, p.components, p.n_components, dim, w);
   }
 };
 )
@@ -49,22 +34,7 @@ RAMPPI_PARAMS(ImpulseNoise,
                     ramppi::at_least(0.0)));
 
 RAMPPI_VALIDATE(ImpulseNoise, p, ctx) {
-  thread_local char msg[200];
-  for (int c = 0; c < p.n_components; ++c) {
-    const float v = p.components[c];
-    if (v != std::floor(v) || (ctx.state_dim > 0 && v >= ctx.state_dim)) {
-      std::snprintf(msg, sizeof msg, "components[%d] = %g: must be an integer state index in "
-                    "[0, state_dim = %d)", c, v, ctx.state_dim);
-      return msg;
-    }
-    for (int e = 0; e < c; ++e)
-      if (p.components[e] == v) {
-        std::snprintf(msg, sizeof msg, "components lists index %g twice (positions %d and %d)",
-                      v, e, c);
-        return msg;
-      }
-  }
-  return nullptr;
+  return ramppi::check_state_indices("components", p.components, p.n_components, ctx.state_dim);
 }
 
 RAMPPI_NOISE_PLUGIN(ImpulseNoise, "impulse",

@@ -6,7 +6,6 @@
 //   impulse_weight,   impulse_a, impulse_components   a jump of norm a, uniform direction
 //   student_t_weight, student_t_nu, student_t_sigma   independent t_nu per component
 //   none_weight                               w = 0
-#include <cmath>
 #include <cstdio>
 
 #include <ramppi/plugin.hpp>
@@ -29,29 +28,14 @@ struct MixtureNoise {
     float student_t_sigma[ramppi::kMaxStateDim] = {1.f};
     int n_student_t_sigma = 1;
   };
-  RAMPPI_HD static float at(const float* v, int n, int i) { return n == 1 ? v[0] : v[i]; }
-  // The same draw as the student_t plugin (Marsaglia-Tsang in logs, at most 16 rejections).
+  // The student_t plugin's draw (ramppi::student_t_draw) but for one rounding: log chi2 is
+  // summed as (ln 2 + core) + boost here, as ln 2 + (core + boost) there. They differ only
+  // for nu < 2 (boost != 0), in the last bit of about one draw in five; kept so that this
+  // plugin's numbers stay as they were.
   RAMPPI_HD static float student_t(float nu, ramppi::RngStream& rng) {
     const float z = rng.normal();
-    float shape = 0.5f * nu, log_boost = 0.f;
-    if (shape < 1.f) {
-      log_boost = logf(rng.uniform()) / shape;
-      shape += 1.f;
-    }
-    const float d = shape - 1.f / 3.f, c = 1.f / sqrtf(9.f * d);
-    float log_g = logf(d);
-    for (int tries = 0; tries < 16; ++tries) {
-      const float x = rng.normal(), t = 1.f + c * x;
-      if (t <= 0.f) continue;
-      const float v = t * t * t, u = rng.uniform();
-      if (u < 1.f - 0.0331f * x * x * x * x ||
-          logf(u) < 0.5f * x * x + d * (1.f - v + logf(v))) {
-        log_g = logf(d * v);
-        break;
-      }
-    }
-    const float log_chi2 = 0.69314718f + log_g + log_boost;
-    return z * expf(fminf(0.5f * (logf(nu) - log_chi2), 80.f));
+    const ramppi::LogGammaTerms g = ramppi::log_gamma_terms(rng, 0.5f * nu);
+    return z * ramppi::student_t_factor(nu, 0.69314718f + g.core + g.boost);
   }
   RAMPPI_HD static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
     for (int i = 0; i < dim; ++i) w[i] = 0.f;
@@ -69,29 +53,21 @@ struct MixtureNoise {
         if (u < acc) break;
       }
     if (kind == 0) {
-      for (int i = 0; i < dim; ++i) w[i] = at(p.gaussian_std, p.n_gaussian_std, i) * rng.normal();
+      for (int i = 0; i < dim; ++i)
+        w[i] = ramppi::per_component(p.gaussian_std, p.n_gaussian_std, i) * rng.normal();
     } else if (kind == 1) {
-      for (int i = 0; i < dim; ++i) {
-        const float lo = at(p.uniform_lo, p.n_uniform_lo, i);
-        const float hi = at(p.uniform_hi, p.n_uniform_hi, i);
-        w[i] = fminf(fmaxf(lo + (hi - lo) * rng.uniform(), lo), hi);
-      }
+      for (int i = 0; i < dim; ++i)
+        w[i] = ramppi::uniform_draw(rng, ramppi::per_component(p.uniform_lo, p.n_uniform_lo, i),
+                                    ramppi::per_component(p.uniform_hi, p.n_uniform_hi, i));
     } else if (kind == 2) {
-      const int m = p.n_impulse_components > 0 ? p.n_impulse_components : dim;
       float z[ramppi::kMaxStateDim];
-      float norm2 = 0.f;
-      for (int c = 0; c < m; ++c) {
-        z[c] = rng.normal();
-        norm2 += z[c] * z[c];
-      }
-      const float scale = norm2 > 0.f ? p.impulse_a / sqrtf(norm2) : 0.f;
-      for (int c = 0; c < m; ++c) {
-        const int i = p.n_impulse_components > 0 ? static_cast<int>(p.impulse_components[c]) : c;
-        if (i < dim) w[i] = scale * z[c];
-      }
+      const float scale = ramppi::sphere_normals(
+          rng, ramppi::selected_count(p.n_impulse_components, dim), p.impulse_a, z);
+      ramppi::scatter_components(z, scale, p.impulse_components, p.n_impulse_components, dim, w);
     } else if (kind == 3) {
       for (int i = 0; i < dim; ++i)
-        w[i] = at(p.student_t_sigma, p.n_student_t_sigma, i) * student_t(p.student_t_nu, rng);
+        w[i] = ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) *
+               student_t(p.student_t_nu, rng);
     }
   }
 };
@@ -123,29 +99,22 @@ RAMPPI_VALIDATE(MixtureNoise, p, ctx) {
   const char* names[4] = {"gaussian_std", "uniform_lo", "uniform_hi", "student_t_sigma"};
   const int counts[4] = {p.n_gaussian_std, p.n_uniform_lo, p.n_uniform_hi, p.n_student_t_sigma};
   for (int k = 0; k < 4; ++k)
-    if (counts[k] != 1 && (d <= 0 || counts[k] != d))
-      return std::snprintf(msg, sizeof msg, "%s has %d entries: give 1 (all components) or "
-                           "state_dim = %d", names[k], counts[k], d), msg;
+    if (const char* e = ramppi::check_per_component_count(names[k], counts[k], d)) return e;
   const int n = d > 0 ? d : 1;
   for (int i = 0; i < n; ++i) {
-    const float lo = MixtureNoise::at(p.uniform_lo, p.n_uniform_lo, i);
-    const float hi = MixtureNoise::at(p.uniform_hi, p.n_uniform_hi, i);
+    const float lo = ramppi::per_component(p.uniform_lo, p.n_uniform_lo, i);
+    const float hi = ramppi::per_component(p.uniform_hi, p.n_uniform_hi, i);
     if (!(hi >= lo))
       return std::snprintf(msg, sizeof msg, "component %d: uniform_lo = %g > uniform_hi = %g: "
                            "need lo <= hi", i, lo, hi), msg;
-    if (MixtureNoise::at(p.gaussian_std, p.n_gaussian_std, i) < 0.f ||
-        MixtureNoise::at(p.student_t_sigma, p.n_student_t_sigma, i) < 0.f)
+    if (ramppi::per_component(p.gaussian_std, p.n_gaussian_std, i) < 0.f ||
+        ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) < 0.f)
       return std::snprintf(msg, sizeof msg, "component %d: gaussian_std and student_t_sigma "
                            "must be >= 0", i), msg;
   }
-  for (int c = 0; c < p.n_impulse_components; ++c) {
-    const float v = p.impulse_components[c];
-    bool repeated = false;
-    for (int e = 0; e < c; ++e) repeated = repeated || p.impulse_components[e] == v;
-    if (v != std::floor(v) || (d > 0 && v >= d) || repeated)
-      return std::snprintf(msg, sizeof msg, "impulse_components[%d] = %g: must be a distinct "
-                           "integer state index in [0, state_dim = %d)", c, v, d), msg;
-  }
+  if (const char* e = ramppi::check_state_indices("impulse_components", p.impulse_components,
+                                                  p.n_impulse_components, d))
+    return e;
   if (!(p.gaussian_weight + p.uniform_weight + p.impulse_weight + p.student_t_weight +
         p.none_weight > 0.f))
     return "all weights are 0: give at least one component a positive weight";

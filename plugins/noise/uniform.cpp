@@ -12,11 +12,9 @@ struct UniformNoise {
     int n_hi = 1;
   };
   RAMPPI_HD static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
-    for (int i = 0; i < dim; ++i) {
-      const float lo = p.n_lo == 1 ? p.lo[0] : p.lo[i];
-      const float hi = p.n_hi == 1 ? p.hi[0] : p.hi[i];
-      w[i] = fminf(fmaxf(lo + (hi - lo) * rng.uniform(), lo), hi);  // no rounding past hi
-    }
+    for (int i = 0; i < dim; ++i)  // clamped: no rounding past hi
+      w[i] = ramppi::uniform_draw(rng, ramppi::per_component(p.lo, p.n_lo, i),
+                                  ramppi::per_component(p.hi, p.n_hi, i));
   }
 };
 )
@@ -29,19 +27,12 @@ RAMPPI_PARAMS(UniformNoise,
 
 RAMPPI_VALIDATE(UniformNoise, p, ctx) {
   thread_local char msg[200];
-  const int d = ctx.state_dim;
-  const char* names[2] = {"lo", "hi"};
-  const int counts[2] = {p.n_lo, p.n_hi};
-  for (int k = 0; k < 2; ++k)
-    if (counts[k] != 1 && (d <= 0 || counts[k] != d)) {
-      std::snprintf(msg, sizeof msg, "%s has %d entries: give 1 (all components) or "
-                    "state_dim = %d", names[k], counts[k], d);
-      return msg;
-    }
+  if (const char* e = ramppi::check_per_component_count("lo", p.n_lo, ctx.state_dim)) return e;
+  if (const char* e = ramppi::check_per_component_count("hi", p.n_hi, ctx.state_dim)) return e;
   const int n = p.n_lo > p.n_hi ? p.n_lo : p.n_hi;
   for (int i = 0; i < n; ++i) {
-    const float lo = p.n_lo == 1 ? p.lo[0] : p.lo[i];
-    const float hi = p.n_hi == 1 ? p.hi[0] : p.hi[i];
+    const float lo = ramppi::per_component(p.lo, p.n_lo, i);
+    const float hi = ramppi::per_component(p.hi, p.n_hi, i);
     if (!(hi >= lo)) {
       std::snprintf(msg, sizeof msg, "component %d: lo = %g > hi = %g: need lo <= hi", i, lo, hi);
       return msg;

@@ -5,9 +5,13 @@
 //   RAMPPI_HD static void sample(const Params&, ramppi::RngStream& rng, int dim, float* w);
 // It draws one disturbance vector w_k (dim = the state dimension) from `rng`, whose
 // counter is already positioned at (iteration, sample, rollout, step). The framework
-// scales it per state by g (the config's `scale`) in the default disturbed step.
+// scales it per state by g (the config's `scale`) in the default disturbed step. Shared
+// draws (uniform on [lo, hi], gamma, Student-t, sphere points) are in distributions.hpp.
+// The default parameters should give a zero-mean, sign-symmetric w (the paper assumes
+// E[w] = 0); tests/plugins/test_contract.cpp checks this for every plugin it finds.
 // Register with RAMPPI_NOISE_PLUGIN(Math, "name", "doc").
 #pragma once
+#include "distributions.hpp"
 #include "params.hpp"
 #include "philox.hpp"
 

@@ -10,6 +10,8 @@
 #pragma once
 #include <stddef.h>
 
+#include <cmath>
+#include <cstdio>
 #include <new>
 #include <type_traits>
 
@@ -39,6 +41,40 @@ struct Validator {
     return nullptr;
   }
 };
+
+// Checks that several plugins' RAMPPI_VALIDATE bodies share (host code). Each returns nullptr
+// or a message naming `name`, kept in a thread-local buffer until the next call.
+
+// A per-component list: 1 entry (every component) or state_dim entries. state_dim = 0
+// (unknown) accepts only 1 entry.
+inline const char* check_per_component_count(const char* name, int n, int state_dim) {
+  thread_local char msg[200];
+  if (n == 1 || (state_dim > 0 && n == state_dim)) return nullptr;
+  std::snprintf(msg, sizeof msg, "%s has %d entries: give 1 (all components) or state_dim = %d",
+                name, n, state_dim);
+  return msg;
+}
+
+// A list of 0-based state indices (config numbers, so floats): integers in [0, state_dim)
+// (the upper bound only when state_dim > 0), none listed twice.
+inline const char* check_state_indices(const char* name, const float* v, int n, int state_dim) {
+  thread_local char msg[200];
+  for (int c = 0; c < n; ++c) {
+    if (v[c] != std::floor(v[c]) || v[c] < 0.f || (state_dim > 0 && v[c] >= state_dim)) {
+      std::snprintf(msg, sizeof msg,
+                    "%s[%d] = %g: must be an integer state index in [0, state_dim = %d)", name, c,
+                    v[c], state_dim);
+      return msg;
+    }
+    for (int e = 0; e < c; ++e)
+      if (v[e] == v[c]) {
+        std::snprintf(msg, sizeof msg, "%s lists index %g twice (positions %d and %d)", name, v[c],
+                      e, c);
+        return msg;
+      }
+  }
+  return nullptr;
+}
 
 namespace detail {
 template <class Math>

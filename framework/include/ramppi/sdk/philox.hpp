@@ -113,3 +113,7 @@ struct RngStream {
 };
 
 }  // namespace ramppi
+
+// The distributions drawn from a stream (gamma, Student-t, sphere points, ...). Included here
+// because the CUDA backend's generated source includes philox.hpp.
+#include "distributions.hpp"
