@@ -1,5 +1,6 @@
 // Disturbance (noise) plugins: moments, bounds, rates and shapes on large fixed-seed batches,
-// parameter validation, and a contract run over every noise plugin on the search path.
+// parameter validation. What every noise plugin must do (determinism, keys, zero mean) is
+// checked over all of them in test_contract.cpp.
 //
 // Statistical tolerances are 5 standard errors (SE) of the sample statistic at the batch
 // size used (stated per check). The draws are Philox streams keyed by (seed, purpose,
@@ -14,7 +15,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -385,55 +385,4 @@ TEST_CASE("mixture: bad parameters are rejected") {
                        ConfigError);
   CHECK_THROWS_WITH_AS(noise("mixture", "impulse_components = [3]", 3),
                        doctest::Contains("impulse_components"), ConfigError);
-}
-
-// ---- the contract, over every noise plugin on the search path -------------------------------
-
-TEST_CASE("contract: every noise plugin") {
-  auto found = host().discover();
-  std::set<std::string> names;
-  for (const auto* p : found.plugins)
-    if (p->descriptor->kind == ramppi::PluginKind::Noise) names.insert(p->descriptor->name);
-  for (const char* expected : {"gaussian", "uniform", "impulse", "none", "student_t", "mixture"}) {
-    CAPTURE(expected);
-    CHECK(names.count(expected) == 1);
-  }
-  const int count = 2000;  // enough that even a 2% impulse jumps (P(no jump) = 0.98^2000)
-  auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-  };
-  for (const std::string& name : names)
-    for (int dim : {1, 6, ramppi::kMaxStateDim}) {
-      CAPTURE(name);
-      CAPTURE(dim);
-      const auto inst = noise(name, "", dim);  // defaults must validate for any dim
-      CHECK(std::string(inst.descriptor().doc).size() > 40);
-      // [disturbance] keeps `plugin` and `scale` (the framework's g) for itself
-      for (int i = 0; i < inst.descriptor().n_params; ++i) {
-        CHECK(std::string(inst.descriptor().params[i].name) != "plugin");
-        CHECK(std::string(inst.descriptor().params[i].name) != "scale");
-      }
-      const auto a = draws(inst, dim, count, 3, 1, 2, 0, 4);
-      for (float x : a) REQUIRE(std::isfinite(x));
-      // bit for bit: same instance, a fresh instance
-      CHECK(same(a, draws(inst, dim, count, 3, 1, 2, 0, 4)));
-      CHECK(same(a, draws(noise(name, "", dim), dim, count, 3, 1, 2, 0, 4)));
-      // draw i uses rollout0 + i: a batch starting at rollout 10 is a's rows 10..
-      const auto shifted = draws(inst, dim, count - 10, 3, 1, 2, 10, 4);
-      CHECK(same(shifted, std::vector<float>(a.begin() + 10 * dim, a.end())));
-      if (name == "none") {
-        for (float x : a) CHECK(x == 0.f);
-        continue;
-      }
-      // a different rollout, step, iteration, sample, seed or purpose gives different draws
-      int differing_rows = 0;
-      for (int k = 1; k < count; ++k)
-        differing_rows += std::memcmp(&a[k * dim], &a[(k - 1) * dim], dim * sizeof(float)) != 0;
-      CHECK(differing_rows > 0);
-      CHECK_FALSE(same(a, draws(inst, dim, count, 3, 1, 2, 0, 5)));
-      CHECK_FALSE(same(a, draws(inst, dim, count, 3, 2, 2, 0, 4)));
-      CHECK_FALSE(same(a, draws(inst, dim, count, 3, 1, 3, 0, 4)));
-      CHECK_FALSE(same(a, draws(inst, dim, count, 4, 1, 2, 0, 4)));
-      CHECK_FALSE(same(a, draws(inst, dim, count, 3, 1, 2, 0, 4, ramppi::kRngPlant)));
-    }
 }

@@ -1,5 +1,6 @@
-// Risk-metric plugins: exact small cases, closed forms on large fixed-seed samples, and a
-// contract run over every risk plugin on the search path. Definitions: docs/risk-metrics.md.
+// Risk-metric plugins: exact small cases, closed forms on large fixed-seed samples, and the
+// properties each shipped metric declares. What every risk plugin must do is checked over
+// all of them in test_contract.cpp. Definitions: docs/risk-metrics.md.
 //
 // Statistical tolerances are 5 asymptotic standard errors (SE) of the estimator at the
 // sample size used; samples come from std::mt19937_64 (its output is fixed by the standard)
@@ -16,7 +17,6 @@
 #include <map>
 #include <numeric>
 #include <random>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -362,7 +362,9 @@ TEST_CASE("cvar at alpha -> 0 is the mean; worst_case >= cvar >= var, cvar >= me
   }
 }
 
-// ---- the contract, over every risk plugin on the search path ------------------------------
+// ---- declared properties of the shipped metrics -------------------------------------------
+// What every risk plugin must do is checked over all of them in test_contract.cpp; these are
+// the further properties each shipped metric's doc claims (docs/risk-metrics.md).
 
 namespace {
 struct RiskProperties {
@@ -382,36 +384,16 @@ const std::map<std::string, RiskProperties> kRiskContract = {
 };
 }  // namespace
 
-TEST_CASE("contract: every risk plugin") {
-  auto found = host().discover();
-  std::set<std::string> names;
-  for (const auto* p : found.plugins)
-    if (p->descriptor->kind == ramppi::PluginKind::Risk) names.insert(p->descriptor->name);
-  for (const auto& [name, props] : kRiskContract) {
-    CAPTURE(name);
-    CHECK(names.count(name) == 1);
-  }
+TEST_CASE("declared properties of every shipped risk metric") {
   std::mt19937_64 g(12);
   auto random_costs = [&](int n) {
     Values v(n);
     for (auto& x : v) x = static_cast<float>(0.5 + norm_quantile(u01(g)));
     return v;
   };
-  for (const std::string& name : names) {
+  for (const auto& [name, props] : kRiskContract) {
     CAPTURE(name);
-    const auto it = kRiskContract.find(name);
-    if (it == kRiskContract.end()) {
-      FAIL_CHECK("risk plugin '" << name << "' has no entry in kRiskContract: add its properties");
-      continue;
-    }
-    const RiskProperties& props = it->second;
-    const auto inst = risk_plugin(name);  // defaults must validate
-    CHECK(std::string(inst.descriptor().doc).size() > 40);
-    // [controller.risk] keeps these keys for the framework
-    for (int i = 0; i < inst.descriptor().n_params; ++i)
-      for (const char* reserved : {"plugin", "bound", "penalty", "variance_scale"})
-        CHECK(std::string(inst.descriptor().params[i].name) != reserved);
-    CHECK(rho(inst, {}) == 0.f);
+    const auto inst = risk_plugin(name);
     for (int trial = 0; trial < 10; ++trial) {
       const int n = trial == 0 ? 1 : 1 + static_cast<int>(u01(g) * 400);
       CAPTURE(n);
@@ -419,10 +401,6 @@ TEST_CASE("contract: every risk plugin") {
       const float r = rho(inst, v, v);
       const float scale = 1 + std::abs(r);
       REQUIRE(std::isfinite(r));
-      CHECK(rho(inst, v, v) == r);  // deterministic
-      Values shuffled = v;
-      std::shuffle(shuffled.begin(), shuffled.end(), g);
-      CHECK(rho(inst, shuffled, shuffled) == doctest::Approx(r).epsilon(1e-6).scale(scale));
       const float lo = *std::min_element(v.begin(), v.end());
       const float hi = *std::max_element(v.begin(), v.end());
       if (props.location) {
