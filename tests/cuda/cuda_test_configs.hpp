@@ -112,6 +112,11 @@ inline std::vector<std::pair<std::string, std::string>> cuda_configs() {
   v.push_back({"none", di_config(cvar, "plugin = \"none\"")});
   v.push_back({"student_t", di_config(cvar, "plugin = \"student_t\"\nnu = 5.0")});
   v.push_back({"mixture", di_config(cvar, "plugin = \"mixture\"\ngaussian_weight = 0.8\nimpulse_weight = 0.2")});
+  // every component of the mixture (its branches share distributions.hpp with the plugins)
+  v.push_back({"mixture_all", di_config(cvar, "plugin = \"mixture\"\ngaussian_weight = 0.4\n"
+                                              "uniform_weight = 0.2\nimpulse_weight = 0.1\n"
+                                              "impulse_components = [0, 1]\nstudent_t_weight = 0.2\n"
+                                              "student_t_nu = 5.0\nnone_weight = 0.1")});
   v.push_back({"integrated_white_mppi", di_config(cvar, gauss, "exploration = \"integrated\"\ngamma = 0.1")});
   v.push_back({"bicycle_track", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 2")});
   v.push_back({"bicycle_euler", race_config("plugin = \"dynamic_bicycle\"\nintegrator = \"euler\"\nsubsteps = 1")});
