@@ -1,6 +1,8 @@
 // Mixture disturbance: at each step of each rollout one component is picked with probability
-// weight / (sum of weights) and w is drawn from it. Components (Params must be plain data, so
-// each kind has its own prefixed keys instead of nested plugins):
+// weight / (sum of weights) and w is drawn from it, with the same SDK draws
+// (distributions.hpp) as the gaussian, uniform, impulse and student_t plugins. Components
+// have prefixed keys, not nested plugins (docs/writing-plugins.md, "Composing noise plugins
+// is not in the ABI yet", says why):
 //   gaussian_weight,  gaussian_std            w = std .* z (diagonal; no chol here)
 //   uniform_weight,   uniform_lo, uniform_hi  w_i ~ U(lo_i, hi_i)
 //   impulse_weight,   impulse_a, impulse_components   a jump of norm a, uniform direction
