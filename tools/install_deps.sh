@@ -2,7 +2,7 @@
 # Installs what ramppi builds and runs with, from Debian's packages (run as root, or with sudo).
 # The CUDA toolkit is optional (found at /usr/local/cuda); without it the CPU backend builds.
 set -euo pipefail
-pkgs=(cmake g++ make pkg-config libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
+pkgs=(cmake g++ make pkg-config clang-format libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
       doctest-dev librandom123-dev libcli11-dev python3 python3-matplotlib python3-numpy binutils)
 missing=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

@@ -4,6 +4,8 @@
 
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(GaussianNoise,
 struct GaussianNoise {
   struct Params {
@@ -26,6 +28,7 @@ struct GaussianNoise {
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(GaussianNoise,
   RAMPPI_PARAM_LIST(std, n_std, 0, "state units", "standard deviation per state component: "
@@ -41,20 +44,22 @@ RAMPPI_VALIDATE(GaussianNoise, p, ctx) {
   if (p.n_chol == 0) return nullptr;
   if (d <= 0 || p.n_chol != d * d) {
     std::snprintf(msg, sizeof msg, "chol has %d entries: must be state_dim^2 = %d (row-major)",
-             p.n_chol, d * d);
+                  p.n_chol, d * d);
     return msg;
   }
   for (int i = 0; i < d; ++i) {
     if (!(p.chol[i * d + i] >= 0.f)) {
-      std::snprintf(msg, sizeof msg, "chol[%d][%d] = %g: the diagonal of a Cholesky factor must be "
-               ">= 0", i, i, p.chol[i * d + i]);
+      std::snprintf(msg, sizeof msg,
+                    "chol[%d][%d] = %g: the diagonal of a Cholesky factor must be >= 0", i, i,
+                    p.chol[i * d + i]);
       return msg;
     }
     for (int j = i + 1; j < d; ++j)
       if (p.chol[i * d + j] != 0.f) {
-        std::snprintf(msg, sizeof msg, "chol[%d][%d] = %g: chol must be lower-triangular (entries "
-                 "above the diagonal 0); give the factor C, not the covariance", i, j,
-                 p.chol[i * d + j]);
+        std::snprintf(msg, sizeof msg,
+                      "chol[%d][%d] = %g: chol must be lower-triangular (entries "
+                      "above the diagonal 0); give the factor C, not the covariance",
+                      i, j, p.chol[i * d + j]);
         return msg;
       }
   }

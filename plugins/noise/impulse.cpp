@@ -2,6 +2,8 @@
 // magnitude a in a direction uniform on the unit sphere of the chosen components, else 0.
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(ImpulseNoise,
 struct ImpulseNoise {
   struct Params {
@@ -23,6 +25,7 @@ struct ImpulseNoise {
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(ImpulseNoise,
   RAMPPI_PARAM(p, "1", "probability of a jump at each step of each rollout (the paper: 2%)",

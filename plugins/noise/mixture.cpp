@@ -12,6 +12,8 @@
 
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(MixtureNoise,
 struct MixtureNoise {
   struct Params {
@@ -74,6 +76,7 @@ struct MixtureNoise {
   }
 };
 )
+// clang-format on
 
 #define RAMPPI_MIX_LIST(f, doc) \
   RAMPPI_PARAM_LIST(f, n_##f, 0, "state units", doc ": 1 entry or state_dim entries", \
@@ -106,20 +109,24 @@ RAMPPI_VALIDATE(MixtureNoise, p, ctx) {
   for (int i = 0; i < n; ++i) {
     const float lo = ramppi::per_component(p.uniform_lo, p.n_uniform_lo, i);
     const float hi = ramppi::per_component(p.uniform_hi, p.n_uniform_hi, i);
-    if (!(hi >= lo))
-      return std::snprintf(msg, sizeof msg, "component %d: uniform_lo = %g > uniform_hi = %g: "
-                           "need lo <= hi", i, lo, hi), msg;
+    if (!(hi >= lo)) {
+      std::snprintf(msg, sizeof msg,
+                    "component %d: uniform_lo = %g > uniform_hi = %g: need lo <= hi", i, lo, hi);
+      return msg;
+    }
     if (ramppi::per_component(p.gaussian_std, p.n_gaussian_std, i) < 0.f ||
-        ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) < 0.f)
-      return std::snprintf(msg, sizeof msg, "component %d: gaussian_std and student_t_sigma "
-                           "must be >= 0", i), msg;
+        ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) < 0.f) {
+      std::snprintf(msg, sizeof msg, "component %d: gaussian_std and student_t_sigma must be >= 0",
+                    i);
+      return msg;
+    }
   }
   if (const char* e = ramppi::check_state_indices("impulse_components", p.impulse_components,
                                                   p.n_impulse_components, d))
     return e;
-  if (!(p.gaussian_weight + p.uniform_weight + p.impulse_weight + p.student_t_weight +
-        p.none_weight > 0.f))
-    return "all weights are 0: give at least one component a positive weight";
+  const float total = p.gaussian_weight + p.uniform_weight + p.impulse_weight + p.student_t_weight +
+                      p.none_weight;
+  if (!(total > 0.f)) return "all weights are 0: give at least one component a positive weight";
   return nullptr;
 }
 

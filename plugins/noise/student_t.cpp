@@ -2,6 +2,8 @@
 // component, z_i ~ N(0, 1) and chi2_i ~ chi-square(nu) = 2 Gamma(nu / 2) for any real nu > 0.
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(StudentTNoise,
 struct StudentTNoise {
   struct Params {
@@ -16,6 +18,7 @@ struct StudentTNoise {
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(StudentTNoise,
   RAMPPI_PARAM(nu, "1", "degrees of freedom (real): smaller is heavier-tailed; the variance "

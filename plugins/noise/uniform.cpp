@@ -3,6 +3,8 @@
 
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(UniformNoise,
 struct UniformNoise {
   struct Params {
@@ -18,6 +20,7 @@ struct UniformNoise {
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(UniformNoise,
   RAMPPI_PARAM_LIST(lo, n_lo, 0, "state units", "lower bound per state component: 1 entry "

@@ -104,25 +104,33 @@ inline std::vector<std::pair<std::string, std::string>> cuda_configs() {
   v.push_back({"worst_case", di_config("plugin = \"worst_case\"", gauss)});
   v.push_back({"entropic", di_config("plugin = \"entropic\"\ntheta = 1.0", gauss)});
   v.push_back({"mean_variance", di_config("plugin = \"mean_variance\"\nkappa = 1.0", gauss)});
-  v.push_back({"chance_total", di_config("plugin = \"chance\"\nmode = \"total\"\nthreshold = 2.0", gauss)});
-  v.push_back({"chance_any_step", di_config("plugin = \"chance\"\nmode = \"any_step\"\nthreshold = 0.2", gauss)});
+  v.push_back(
+      {"chance_total", di_config("plugin = \"chance\"\nmode = \"total\"\nthreshold = 2.0", gauss)});
+  v.push_back({"chance_any_step",
+               di_config("plugin = \"chance\"\nmode = \"any_step\"\nthreshold = 0.2", gauss)});
   const char* cvar = "plugin = \"cvar\"\nalpha = 0.7";
   v.push_back({"uniform", di_config(cvar, "plugin = \"uniform\"\nlo = [-1.0]\nhi = [1.0]")});
   v.push_back({"impulse", di_config(cvar, "plugin = \"impulse\"\np = 0.05\na = 2.0")});
   v.push_back({"none", di_config(cvar, "plugin = \"none\"")});
   v.push_back({"student_t", di_config(cvar, "plugin = \"student_t\"\nnu = 5.0")});
-  v.push_back({"mixture", di_config(cvar, "plugin = \"mixture\"\ngaussian_weight = 0.8\nimpulse_weight = 0.2")});
+  v.push_back(
+      {"mixture",
+       di_config(cvar, "plugin = \"mixture\"\ngaussian_weight = 0.8\nimpulse_weight = 0.2")});
   // every component of the mixture (its branches share distributions.hpp with the plugins)
-  v.push_back({"mixture_all", di_config(cvar, "plugin = \"mixture\"\ngaussian_weight = 0.4\n"
-                                              "uniform_weight = 0.2\nimpulse_weight = 0.1\n"
-                                              "impulse_components = [0, 1]\nstudent_t_weight = 0.2\n"
-                                              "student_t_nu = 5.0\nnone_weight = 0.1")});
-  v.push_back({"integrated_white_mppi", di_config(cvar, gauss, "exploration = \"integrated\"\ngamma = 0.1")});
+  v.push_back({"mixture_all", di_config(cvar,
+                                        "plugin = \"mixture\"\ngaussian_weight = 0.4\n"
+                                        "uniform_weight = 0.2\nimpulse_weight = 0.1\n"
+                                        "impulse_components = [0, 1]\nstudent_t_weight = 0.2\n"
+                                        "student_t_nu = 5.0\nnone_weight = 0.1")});
+  v.push_back({"integrated_white_mppi",
+               di_config(cvar, gauss, "exploration = \"integrated\"\ngamma = 0.1")});
   v.push_back({"bicycle_track", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 2")});
-  v.push_back({"bicycle_euler", race_config("plugin = \"dynamic_bicycle\"\nintegrator = \"euler\"\nsubsteps = 1")});
-  v.push_back({"bicycle_speed_cost", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 1") +
-                                         "\n[[cost]]\nplugin = \"speed\"\nweight = 0.6\nv_ref = 2.0\n"
-                                         "below_only = true\n"});
+  v.push_back({"bicycle_euler",
+               race_config("plugin = \"dynamic_bicycle\"\nintegrator = \"euler\"\nsubsteps = 1")});
+  v.push_back(
+      {"bicycle_speed_cost", race_config("plugin = \"dynamic_bicycle\"\nsubsteps = 1") +
+                                 "\n[[cost]]\nplugin = \"speed\"\nweight = 0.6\nv_ref = 2.0\n"
+                                 "below_only = true\n"});
   std::string uni = race_config("plugin = \"unicycle\"");
   uni.replace(uni.find("u_min = [-1.0, -0.47]"), 21, "u_min = [0.0, -3.0]");
   uni.replace(uni.find("u_max = [1.0, 0.47]"), 19, "u_max = [2.0, 3.0]");
@@ -152,7 +160,8 @@ q = [1.0]
 [disturbance]
 plugin = "gaussian"
 std = [0.3]
-)", RAMPPI_FIXTURE_DIR)});
+)",
+                                                    RAMPPI_FIXTURE_DIR)});
 #endif
   return v;
 }

@@ -41,9 +41,12 @@ TEST_CASE("every shipped plugin is in a CUDA parity config") {
   }
   for (const std::string& p : shipped) {
     CAPTURE(p);
-    CHECK_MESSAGE(covered.count(p) == 1,
-                  "shipped plugin '" << p << "' is in no config of tests/cuda/cuda_test_configs.hpp "
-                  "(with the risk stage on, for noise and risk plugins): add one, so that its device "
-                  "code is compiled (test_cuda_compile) and compared with the CPU (test_cuda_parity)");
+    CHECK_MESSAGE(
+        covered.count(p) == 1,
+        "shipped plugin '"
+            << p
+            << "' is in no config of tests/cuda/cuda_test_configs.hpp "
+               "(with the risk stage on, for noise and risk plugins): add one, so that its device "
+               "code is compiled (test_cuda_compile) and compared with the CPU (test_cuda_parity)");
   }
 }

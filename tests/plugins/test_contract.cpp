@@ -193,12 +193,15 @@ TEST_CASE("contract: every file in the plugin folder is a loadable plugin named 
     CHECK(p->file.stem().string() == "ramppi_" + name);  // the host finds it by this name
     CHECK(names.insert(name).second);
   }
-  for (PluginKind k : {PluginKind::Dynamics, PluginKind::Cost, PluginKind::Noise, PluginKind::Risk}) {
+  for (PluginKind k :
+       {PluginKind::Dynamics, PluginKind::Cost, PluginKind::Noise, PluginKind::Risk}) {
     CAPTURE(ramppi::to_string(k));
     CHECK(!of_kind(k).empty());
   }
-  for (const Exception& e : kNoiseDeterministic) CHECK_MESSAGE(names_of(PluginKind::Noise).count(e.plugin), e.plugin);
-  for (const Exception& e : kRiskNotConstantPreserving) CHECK_MESSAGE(names_of(PluginKind::Risk).count(e.plugin), e.plugin);
+  for (const Exception& e : kNoiseDeterministic)
+    CHECK_MESSAGE(names_of(PluginKind::Noise).count(e.plugin), e.plugin);
+  for (const Exception& e : kRiskNotConstantPreserving)
+    CHECK_MESSAGE(names_of(PluginKind::Risk).count(e.plugin), e.plugin);
 }
 
 TEST_CASE("contract: descriptors and parameter specs of every plugin") {
@@ -222,7 +225,8 @@ TEST_CASE("contract: descriptors and parameter specs of every plugin") {
     // the device code the CUDA backend compiles: the math struct's source and its name
     REQUIRE(d.device_source != nullptr);
     REQUIRE(d.device_type != nullptr);
-    CHECK(std::string(d.device_source).find("struct " + std::string(d.device_type)) != std::string::npos);
+    CHECK(std::string(d.device_source).find("struct " + std::string(d.device_type)) !=
+          std::string::npos);
     // Params: plain data the host stores 16-byte aligned
     CHECK(d.params_size >= 1);
     CHECK(d.params_align >= 1);
@@ -305,8 +309,7 @@ TEST_CASE("contract: descriptors and parameter specs of every plugin") {
           }
           break;
         }
-        default:
-          FAIL_CHECK("unknown parameter type " << static_cast<int>(s.type));
+        default: FAIL_CHECK("unknown parameter type " << static_cast<int>(s.type));
       }
     }
     // The defaults validate with unknown sizes (state_dim = 0: a [dynamics] table on its own,
@@ -347,7 +350,8 @@ TEST_CASE("contract: descriptors and parameter specs of every plugin") {
 
 // ---- dynamics ----------------------------------------------------------------------------------
 
-TEST_CASE("contract: every dynamics plugin steps finitely and deterministically; batch = one step") {
+TEST_CASE(
+    "contract: every dynamics plugin steps finitely and deterministically; batch = one step") {
   std::mt19937_64 g(21);
   for (const auto* lp : of_kind(PluginKind::Dynamics)) {
     const ramppi::PluginDescriptor& d = *lp->descriptor;
@@ -476,10 +480,10 @@ TEST_CASE("contract: every cost plugin is finite and deterministic on finite inp
             const float* uu = terminal ? nullptr : u.data();
             std::vector<float> one(count, 0.f), again(count, 0.f), batch(count, 0.f);
             for (int i = 0; i < count; ++i) {
-              d.cost->accumulate(inst.params(), &ctx, 1, &x[i * nx], uu ? uu + i * nu : nullptr,
-                                 0, k, 1.f, &one[i]);
-              d.cost->accumulate(inst.params(), &ctx, 1, &x[i * nx], uu ? uu + i * nu : nullptr,
-                                 0, k, 1.f, &again[i]);
+              d.cost->accumulate(inst.params(), &ctx, 1, &x[i * nx], uu ? uu + i * nu : nullptr, 0,
+                                 k, 1.f, &one[i]);
+              d.cost->accumulate(inst.params(), &ctx, 1, &x[i * nx], uu ? uu + i * nu : nullptr, 0,
+                                 k, 1.f, &again[i]);
             }
             CHECK(all_finite(one));
             CHECK(same_bits(one, again));
@@ -525,8 +529,8 @@ TEST_CASE("contract: every noise plugin draws deterministically from its key, fi
       REQUIRE(all_finite(a));
       // bit for bit: the same instance, a fresh instance
       CHECK(same_bits(a, noise_draws(inst, dim, count, 3, 1, 2, 0, 4)));
-      CHECK(same_bits(a, noise_draws(host().instantiate(name, PluginKind::Noise, "", {dim, 1}),
-                                     dim, count, 3, 1, 2, 0, 4)));
+      CHECK(same_bits(a, noise_draws(host().instantiate(name, PluginKind::Noise, "", {dim, 1}), dim,
+                                     count, 3, 1, 2, 0, 4)));
       // draw i uses rollout0 + i: a batch starting at rollout 10 is a's rows 10..
       CHECK(same_bits(noise_draws(inst, dim, count - 10, 3, 1, 2, 10, 4),
                       std::vector<float>(a.begin() + 10 * dim, a.end())));
@@ -573,14 +577,16 @@ TEST_CASE("contract: every noise plugin's defaults are zero-mean and sign-symmet
       CAPTURE(mean);
       CAPTURE(sd);
       CHECK(std::abs(mean) <= 5.0 * sd / std::sqrt(n));
-      CHECK(std::abs(static_cast<double>(pos - neg)) <= 5.0 * std::sqrt(static_cast<double>(pos + neg)));
+      CHECK(std::abs(static_cast<double>(pos - neg)) <=
+            5.0 * std::sqrt(static_cast<double>(pos + neg)));
     }
   }
 }
 
 // ---- risk --------------------------------------------------------------------------------------
 
-TEST_CASE("contract: every risk plugin is finite, deterministic, order-free and monotone in a shift") {
+TEST_CASE(
+    "contract: every risk plugin is finite, deterministic, order-free and monotone in a shift") {
   std::mt19937_64 g(23);
   std::normal_distribution<float> normal(0.5f, 1.f);
   for (const auto* lp : of_kind(PluginKind::Risk)) {

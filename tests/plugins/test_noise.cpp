@@ -30,7 +30,8 @@ ramppi::PluginHost& host() {
 }
 
 ramppi::PluginInstance noise(const std::string& name, const std::string& params, int dim) {
-  return host().instantiate(name, ramppi::PluginKind::Noise, params, ramppi::ValidateContext{dim, 2});
+  return host().instantiate(name, ramppi::PluginKind::Noise, params,
+                            ramppi::ValidateContext{dim, 2});
 }
 
 // count draws of dimension dim; draw i uses rollout index rollout0 + i.
@@ -97,7 +98,8 @@ double fraction_within_one(const std::vector<float>& w) {
 TEST_CASE("test helper: Simpson's P(|T| < 1) matches the closed forms for nu = 1, 2, 3") {
   CHECK(t_within_one(1) == doctest::Approx(0.5).epsilon(1e-10));
   CHECK(t_within_one(2) == doctest::Approx(1 / std::sqrt(3.0)).epsilon(1e-10));
-  CHECK(t_within_one(3) == doctest::Approx((2 / kPiD) * (std::sqrt(3.0) / 4 + kPiD / 6)).epsilon(1e-10));
+  CHECK(t_within_one(3) ==
+        doctest::Approx((2 / kPiD) * (std::sqrt(3.0) / 4 + kPiD / 6)).epsilon(1e-10));
 }
 
 // ---- gaussian ------------------------------------------------------------------------------
@@ -117,7 +119,7 @@ TEST_CASE("gaussian: per-component std, mean 0, and the normal shape") {
       CHECK(std::abs(m.cov(w, dim, i, j)) <= kSigmas * sd[i] * sd[j] / std::sqrt(kDraws));
   }
   const auto z = draws(noise("gaussian", "", 1), 1);  // default std = [1]
-  const double p = std::erf(1 / std::sqrt(2.0));     // 0.6827
+  const double p = std::erf(1 / std::sqrt(2.0));      // 0.6827
   CHECK(std::abs(fraction_within_one(z) - p) <= kSigmas * std::sqrt(p * (1 - p) / kDraws));
   const Moments m1 = moments(z, 1);
   CHECK(std::abs(m1.var[0] - 1) <= kSigmas * std::sqrt(2.0 / kDraws));
@@ -181,13 +183,15 @@ TEST_CASE("uniform: bounds, mean (lo + hi) / 2, variance (hi - lo)^2 / 12") {
     // the extremes come close: P(min - lo > 1e-3 h) = (1 - 1e-3)^n = e^-100
     CHECK(mn - lo[i] <= 1e-3 * h);
     CHECK(hi[i] - mx <= 1e-3 * h);
-    CHECK(std::abs(m.mean[i] - (lo[i] + hi[i]) / 2) <= kSigmas * h / std::sqrt(12.0 * kDraws) + 1e-7);
+    CHECK(std::abs(m.mean[i] - (lo[i] + hi[i]) / 2) <=
+          kSigmas * h / std::sqrt(12.0 * kDraws) + 1e-7);
     CHECK(std::abs(m.var[i] - h * h / 12) <=
           kSigmas * h * h * std::sqrt((1.0 / 80 - 1.0 / 144) / kDraws) + 1e-7);
   }
   const auto d = draws(noise("uniform", "", 4), 4);  // default [-1, 1]
   for (float x : d) REQUIRE((x >= -1.f && x <= 1.f));
-  CHECK(std::abs(moments(d, 4).var[2] - 1.0 / 3) <= kSigmas * 4 * std::sqrt((1.0 / 80 - 1.0 / 144) / kDraws));
+  CHECK(std::abs(moments(d, 4).var[2] - 1.0 / 3) <=
+        kSigmas * 4 * std::sqrt((1.0 / 80 - 1.0 / 144) / kDraws));
 }
 
 TEST_CASE("uniform: bad bounds are rejected") {
@@ -213,7 +217,8 @@ TEST_CASE("impulse: jump rate p, jump norm a, zero otherwise") {
     }
   }
   const double p = 0.02;
-  CHECK(std::abs(static_cast<double>(jumps) / kDraws - p) <= kSigmas * std::sqrt(p * (1 - p) / kDraws));
+  CHECK(std::abs(static_cast<double>(jumps) / kDraws - p) <=
+        kSigmas * std::sqrt(p * (1 - p) / kDraws));
   for (float x : draws(noise("impulse", "p = 0.0", dim), dim, 1000)) REQUIRE(x == 0.f);
 }
 
@@ -225,7 +230,8 @@ TEST_CASE("impulse: directions are uniform on the sphere of the chosen component
   for (int d : {2, 6}) {
     CAPTURE(d);
     const int dim = 6;
-    const std::string params = d == 2 ? "p = 1.0\na = 2.0\ncomponents = [3, 1]" : "p = 1.0\na = 2.0";
+    const std::string params = d == 2 ? "p = 1.0\na = 2.0\ncomponents = [3, 1]"
+                                      : "p = 1.0\na = 2.0";
     const auto w = draws(noise("impulse", params, dim), dim);
     std::vector<int> comps = d == 2 ? std::vector<int>{3, 1} : std::vector<int>{0, 1, 2, 3, 4, 5};
     std::vector<float> u(static_cast<size_t>(kDraws) * d);
@@ -239,7 +245,8 @@ TEST_CASE("impulse: directions are uniform on the sphere of the chosen component
     for (int i = 0; i < d; ++i) {
       CAPTURE(i);
       CHECK(std::abs(m.mean[i]) <= kSigmas * std::sqrt(1.0 / (d * kDraws)));
-      CHECK(std::abs(m.var[i] - 1.0 / d) <= kSigmas * std::sqrt(2.0 * (d - 1) / (d * d * (d + 2.0)) / kDraws) + 1e-4);
+      CHECK(std::abs(m.var[i] - 1.0 / d) <=
+            kSigmas * std::sqrt(2.0 * (d - 1) / (d * d * (d + 2.0)) / kDraws) + 1e-4);
       for (int j = 0; j < i; ++j)
         CHECK(std::abs(m.cov(u, d, i, j)) <= kSigmas * std::sqrt(1.0 / (d * (d + 2.0) * kDraws)));
       double m4 = 0;
@@ -266,9 +273,12 @@ TEST_CASE("impulse: the direction does not depend on p (common random numbers)")
 
 TEST_CASE("impulse: bad components are rejected") {
   using ramppi::ConfigError;
-  CHECK_THROWS_WITH_AS(noise("impulse", "components = [6]", 6), doctest::Contains("components"), ConfigError);
-  CHECK_THROWS_WITH_AS(noise("impulse", "components = [0.5]", 6), doctest::Contains("integer"), ConfigError);
-  CHECK_THROWS_WITH_AS(noise("impulse", "components = [1, 1]", 6), doctest::Contains("twice"), ConfigError);
+  CHECK_THROWS_WITH_AS(noise("impulse", "components = [6]", 6), doctest::Contains("components"),
+                       ConfigError);
+  CHECK_THROWS_WITH_AS(noise("impulse", "components = [0.5]", 6), doctest::Contains("integer"),
+                       ConfigError);
+  CHECK_THROWS_WITH_AS(noise("impulse", "components = [1, 1]", 6), doctest::Contains("twice"),
+                       ConfigError);
   CHECK_THROWS_WITH_AS(noise("impulse", "p = 1.5", 6), doctest::Contains("p"), ConfigError);
 }
 
@@ -291,8 +301,11 @@ TEST_CASE("student_t: variance sigma^2 nu / (nu - 2) for nu > 2, real nu") {
     CAPTURE(c.nu);
     CAPTURE(c.scale);
     const int dim = 3;
-    const auto w = draws(noise("student_t", "nu = " + std::to_string(c.nu) + "\nsigma = [" +
-                                                std::to_string(c.scale) + "]", dim), dim);
+    const auto w =
+        draws(noise("student_t",
+                    "nu = " + std::to_string(c.nu) + "\nsigma = [" + std::to_string(c.scale) + "]",
+                    dim),
+              dim);
     const Moments m = moments(w, dim);
     const double s2 = c.scale * c.scale;
     const double var = s2 * c.nu / (c.nu - 2);
@@ -319,7 +332,8 @@ TEST_CASE("student_t: P(|T| < 1) matches the t distribution, including nu < 2") 
 TEST_CASE("student_t: bad parameters are rejected") {
   using ramppi::ConfigError;
   CHECK_THROWS_WITH_AS(noise("student_t", "nu = 0.0", 6), doctest::Contains("nu"), ConfigError);
-  CHECK_THROWS_WITH_AS(noise("student_t", "sigma = [1.0, 2.0]", 6), doctest::Contains("sigma"), ConfigError);
+  CHECK_THROWS_WITH_AS(noise("student_t", "sigma = [1.0, 2.0]", 6), doctest::Contains("sigma"),
+                       ConfigError);
 }
 
 // ---- mixture ---------------------------------------------------------------------------------
@@ -333,14 +347,15 @@ TEST_CASE("mixture: moments are the weighted moments of the components") {
   };
   const Case cases[] = {
       {"", 1.0, 3.0},  // default: N(0, 1)
-      {"gaussian_weight = 0.9\ngaussian_std = [0.1]\nuniform_weight = 0.1",
-       0.9 * 0.01 + 0.1 / 3, 0.9 * 3e-4 + 0.1 / 5},
+      {"gaussian_weight = 0.9\ngaussian_std = [0.1]\nuniform_weight = 0.1", 0.9 * 0.01 + 0.1 / 3,
+       0.9 * 3e-4 + 0.1 / 5},
       {"gaussian_weight = 9.0\ngaussian_std = [0.1]\nuniform_weight = 1.0",  // unnormalised
        0.9 * 0.01 + 0.1 / 3, 0.9 * 3e-4 + 0.1 / 5},
       {"gaussian_weight = 0.5\ngaussian_std = [2.0]\nstudent_t_weight = 0.5\nstudent_t_nu = 10.0",
        0.5 * 4 + 0.5 * 1.25, 0.5 * 48 + 0.5 * 6.25},
       {"gaussian_weight = 0.0\nnone_weight = 0.75\nuniform_weight = 0.25\nuniform_lo = [-3.0]\n"
-       "uniform_hi = [3.0]", 0.25 * 3, 0.25 * 81 / 5},
+       "uniform_hi = [3.0]",
+       0.25 * 3, 0.25 * 81 / 5},
   };
   for (const Case& c : cases) {
     CAPTURE(c.params);
@@ -358,8 +373,11 @@ TEST_CASE("mixture: moments are the weighted moments of the components") {
 TEST_CASE("mixture: component choice by weight; impulses keep their norm and components") {
   // SE of the fraction of impulse draws: binomial with p = 0.3.
   const int dim = 4;
-  const auto w = draws(noise("mixture", "gaussian_weight = 0.0\nnone_weight = 0.7\nimpulse_weight = 0.3\n"
-                                        "impulse_a = 0.45\nimpulse_components = [0, 2]", dim), dim);
+  const auto w = draws(noise("mixture",
+                             "gaussian_weight = 0.0\nnone_weight = 0.7\nimpulse_weight = 0.3\n"
+                             "impulse_a = 0.45\nimpulse_components = [0, 2]",
+                             dim),
+                       dim);
   int jumps = 0;
   for (int k = 0; k < kDraws; ++k) {
     const double r = norm2(&w[k * dim], dim);
@@ -377,12 +395,12 @@ TEST_CASE("mixture: bad parameters are rejected") {
   using ramppi::ConfigError;
   CHECK_THROWS_WITH_AS(noise("mixture", "gaussian_weight = 0.0", 3), doctest::Contains("weights"),
                        ConfigError);
-  CHECK_THROWS_WITH_AS(noise("mixture", "uniform_weight = -1.0", 3), doctest::Contains("uniform_weight"),
-                       ConfigError);
+  CHECK_THROWS_WITH_AS(noise("mixture", "uniform_weight = -1.0", 3),
+                       doctest::Contains("uniform_weight"), ConfigError);
   CHECK_THROWS_WITH_AS(noise("mixture", "uniform_lo = [2.0]", 3), doctest::Contains("uniform_lo"),
                        ConfigError);
-  CHECK_THROWS_WITH_AS(noise("mixture", "gaussian_std = [1.0, 1.0]", 3), doctest::Contains("gaussian_std"),
-                       ConfigError);
+  CHECK_THROWS_WITH_AS(noise("mixture", "gaussian_std = [1.0, 1.0]", 3),
+                       doctest::Contains("gaussian_std"), ConfigError);
   CHECK_THROWS_WITH_AS(noise("mixture", "impulse_components = [3]", 3),
                        doctest::Contains("impulse_components"), ConfigError);
 }

@@ -55,17 +55,14 @@ double norm_pdf(double x) { return std::exp(-0.5 * x * x) / std::sqrt(2 * kPiD);
 double norm_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 // Acklam's rational approximation refined by two Newton steps (checked below).
 double norm_quantile(double p) {
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                             -2.759285104469687e+02, 1.383577518672690e+02,
-                             -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                             -1.556989798598866e+02, 6.680131188771972e+01,
-                             -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                             -2.400758277161838e+00, -2.549732539343734e+00,
-                             4.374664141464968e+00,  2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                             2.445134137142996e+00, 3.754408661907416e+00};
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
   double x;
   if (p < 0.02425) {
     const double q = std::sqrt(-2 * std::log(p));
@@ -152,14 +149,14 @@ TEST_CASE("test helper: the normal quantile inverts the CDF") {
 
 TEST_CASE("var: the ceil(alpha N)-th smallest value, k clamped to [1, N]") {
   const Values v = {3, 1, 2, 5, 4};
-  CHECK(rho("var", "alpha = 0.5", v) == 3.f);    // k = ceil(2.5) = 3
-  CHECK(rho("var", "alpha = 0.4", v) == 2.f);    // k = 2 exactly, despite 0.4f * 5 rounding
-  CHECK(rho("var", "alpha = 0.6", v) == 3.f);    // 0.6f * 5 = 3.0000001: still k = 3
-  CHECK(rho("var", "alpha = 0.61", v) == 4.f);   // k = ceil(3.05) = 4
-  CHECK(rho("var", "alpha = 1e-6", v) == 1.f);   // alpha -> 0: the minimum
+  CHECK(rho("var", "alpha = 0.5", v) == 3.f);       // k = ceil(2.5) = 3
+  CHECK(rho("var", "alpha = 0.4", v) == 2.f);       // k = 2 exactly, despite 0.4f * 5 rounding
+  CHECK(rho("var", "alpha = 0.6", v) == 3.f);       // 0.6f * 5 = 3.0000001: still k = 3
+  CHECK(rho("var", "alpha = 0.61", v) == 4.f);      // k = ceil(3.05) = 4
+  CHECK(rho("var", "alpha = 1e-6", v) == 1.f);      // alpha -> 0: the minimum
   CHECK(rho("var", "alpha = 0.999999", v) == 5.f);  // alpha -> 1: the maximum
   CHECK(rho("var", "alpha = 0.3", Values{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}) == 3.f);
-  CHECK(rho("var", "alpha = 0.9", Values{7.5f}) == 7.5f);         // N = 1
+  CHECK(rho("var", "alpha = 0.9", Values{7.5f}) == 7.5f);          // N = 1
   CHECK(rho("var", "alpha = 0.5", Values{1, 2, 2, 2, 3}) == 2.f);  // ties
   CHECK(rho("var", "alpha = 0.9", Values(7, -2.25f)) == -2.25f);   // all equal
   CHECK(rho("var", "alpha = 0.9", Values{}) == 0.f);               // N = 0
@@ -211,8 +208,9 @@ TEST_CASE("cvar vs Rockafellar-Uryasev: equal when (1 - alpha) N is an integer, 
         std::sort(s.begin(), s.end());
         const double var = s[n - j - 1];
         const double m = std::accumulate(s.end() - j, s.end(), 0.0) / j;
-        CHECK(ru - c == doctest::Approx(j * (m - var) * (1 - f) / ((j + f) * (j + 1)))
-                            .epsilon(1e-5).scale(1));
+        CHECK(
+            ru - c ==
+            doctest::Approx(j * (m - var) * (1 - f) / ((j + f) * (j + 1))).epsilon(1e-5).scale(1));
         CHECK(c <= ru + 1e-5);
       }
     }
@@ -228,8 +226,8 @@ TEST_CASE("worst_case, mean, mean_variance, entropic, chance: exact small cases"
   CHECK(rho("mean_variance", "kappa = 2", Values{1, 2, 3, 4}) ==
         doctest::Approx(2.5 + 2 * std::sqrt(1.25)));
   CHECK(rho("mean_variance", "kappa = 0", Values{1, 2, 3, 4}) == doctest::Approx(2.5));
-  CHECK(rho("mean_variance", "kappa = 3", Values{4.25f}) == 4.25f);       // N = 1
-  CHECK(rho("mean_variance", "kappa = 3", Values(5, -1.5f)) == -1.5f);   // all equal
+  CHECK(rho("mean_variance", "kappa = 3", Values{4.25f}) == 4.25f);     // N = 1
+  CHECK(rho("mean_variance", "kappa = 3", Values(5, -1.5f)) == -1.5f);  // all equal
   // documented: monotone only for kappa <= 1 / sqrt(N - 1)
   CHECK(rho("mean_variance", "kappa = 2", Values{0, 1}) == doctest::Approx(1.5));
   CHECK(rho("mean_variance", "kappa = 2", Values{1, 1}) == 1.f);
@@ -243,9 +241,10 @@ TEST_CASE("worst_case, mean, mean_variance, entropic, chance: exact small cases"
   Values ten(10);
   std::iota(ten.begin(), ten.end(), 1.f);
   // theta -> 0: mean + theta var / 2 (population var of 1..10 is 8.25)
-  CHECK(rho("entropic", "theta = 1e-4", ten) == doctest::Approx(5.5 + 1e-4 * 8.25 / 2).epsilon(1e-6));
-  CHECK(rho("entropic", "theta = 3", Values{2.5f}) == 2.5f);          // N = 1
-  CHECK(rho("entropic", "theta = 0.1", Values(6, 7.f)) == 7.f);      // all equal
+  CHECK(rho("entropic", "theta = 1e-4", ten) ==
+        doctest::Approx(5.5 + 1e-4 * 8.25 / 2).epsilon(1e-6));
+  CHECK(rho("entropic", "theta = 3", Values{2.5f}) == 2.5f);     // N = 1
+  CHECK(rho("entropic", "theta = 0.1", Values(6, 7.f)) == 7.f);  // all equal
 
   const Values v = {0.1f, 0.6f, 0.4f, 0.9f, 0.5f};
   const Values peaks = {0.7f, 0.1f, 0.6f, 0.2f, 0.5f};
@@ -262,7 +261,8 @@ TEST_CASE("risk parameters out of range are rejected with the key named") {
   using ramppi::ConfigError;
   CHECK_THROWS_WITH_AS(risk_plugin("cvar", "alpha = 1.0"), doctest::Contains("alpha"), ConfigError);
   CHECK_THROWS_WITH_AS(risk_plugin("var", "alpha = 0.0"), doctest::Contains("alpha"), ConfigError);
-  CHECK_THROWS_WITH_AS(risk_plugin("entropic", "theta = 0.0"), doctest::Contains("theta"), ConfigError);
+  CHECK_THROWS_WITH_AS(risk_plugin("entropic", "theta = 0.0"), doctest::Contains("theta"),
+                       ConfigError);
   CHECK_THROWS_WITH_AS(risk_plugin("mean_variance", "kappa = -1.0"), doctest::Contains("kappa"),
                        ConfigError);
   CHECK_THROWS_WITH_AS(risk_plugin("chance", "mode = \"sometimes\""), doctest::Contains("mode"),
@@ -283,8 +283,8 @@ TEST_CASE("var and cvar of normal, uniform and exponential samples match the clo
       CAPTURE(alpha);
       const double q = d.quantile(alpha), cv = d.cvar(alpha);
       const double se_var = std::sqrt(alpha * (1 - alpha) / kBigN) / d.pdf(q);
-      const double se_cvar =
-          std::sqrt((d.tail_var(alpha) + alpha * (cv - q) * (cv - q)) / ((1 - alpha) * kBigN));
+      const double se_cvar = std::sqrt((d.tail_var(alpha) + alpha * (cv - q) * (cv - q)) /
+                                       ((1 - alpha) * kBigN));
       CHECK(std::abs(rho("var", alpha_param(alpha), v) - q) <= kSigmas * se_var);
       CHECK(std::abs(rho("cvar", alpha_param(alpha), v) - cv) <= kSigmas * se_cvar);
     }
@@ -325,7 +325,8 @@ TEST_CASE("entropic of a normal sample is mu + theta sigma^2 / 2") {
   const Values v = normal_sample(mu, sigma, kBigN, 7);
   for (double theta : {0.5, 1.0}) {
     CAPTURE(theta);
-    const double se = std::sqrt(std::exp(theta * theta * sigma * sigma) - 1) / (theta * std::sqrt(kBigN));
+    const double se = std::sqrt(std::exp(theta * theta * sigma * sigma) - 1) /
+                      (theta * std::sqrt(kBigN));
     CHECK(std::abs(rho("entropic", "theta = " + std::to_string(theta), v) -
                    (mu + theta * sigma * sigma / 2)) <= kSigmas * se);
   }

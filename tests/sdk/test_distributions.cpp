@@ -33,8 +33,8 @@ ramppi::RngStream stream(unsigned rollout, unsigned step = 0) {
 // The draws of `count` rollouts of one step, as PluginInstance::sample_noise makes them.
 std::vector<float> plugin_draws(const std::string& name, const std::string& params, int dim,
                                 int count) {
-  const auto inst =
-      host().instantiate(name, ramppi::PluginKind::Noise, params, ramppi::ValidateContext{dim, 2});
+  const auto inst = host().instantiate(name, ramppi::PluginKind::Noise, params,
+                                       ramppi::ValidateContext{dim, 2});
   std::vector<float> w(static_cast<size_t>(count) * dim);
   inst.sample_noise(dim, count, 11, ramppi::kRngDisturbance, 3, 5, 0, 7, w.data());
   return w;
@@ -167,7 +167,9 @@ TEST_CASE("validation helpers: per-component counts and state index lists") {
 
 TEST_CASE("student_t, impulse and mixture draw through the SDK, bit for bit") {
   const int dim = 6, count = 2000;
-  auto at = [&](unsigned rollout) { return ramppi::RngStream(11, ramppi::kRngDisturbance, 3, 5, rollout, 7); };
+  auto at = [&](unsigned rollout) {
+    return ramppi::RngStream(11, ramppi::kRngDisturbance, 3, 5, rollout, 7);
+  };
   {
     const auto w = plugin_draws("student_t", "nu = 1.5\nsigma = [0.7]", dim, count);
     std::vector<float> ref(w.size());
@@ -192,13 +194,17 @@ TEST_CASE("student_t, impulse and mixture draw through the SDK, bit for bit") {
   }
   // The mixture draws one uniform (the component) first, as impulse does (the jump), so an
   // impulse-only mixture is the impulse plugin at p = 1.
-  CHECK(same_bits(plugin_draws("mixture", "gaussian_weight = 0.0\nimpulse_weight = 1.0\n"
-                                          "impulse_a = 2.0\nimpulse_components = [3, 1]", dim, count),
+  CHECK(same_bits(plugin_draws("mixture",
+                               "gaussian_weight = 0.0\nimpulse_weight = 1.0\n"
+                               "impulse_a = 2.0\nimpulse_components = [3, 1]",
+                               dim, count),
                   plugin_draws("impulse", "p = 1.0\na = 2.0\ncomponents = [3, 1]", dim, count)));
   {
     // The mixture's t sums log chi2 as (ln 2 + core) + boost (mixture.cpp says why).
-    const auto w = plugin_draws("mixture", "gaussian_weight = 0.0\nstudent_t_weight = 1.0\n"
-                                           "student_t_nu = 1.5", dim, count);
+    const auto w = plugin_draws("mixture",
+                                "gaussian_weight = 0.0\nstudent_t_weight = 1.0\n"
+                                "student_t_nu = 1.5",
+                                dim, count);
     std::vector<float> ref(w.size());
     for (int r = 0; r < count; ++r) {
       auto rng = at(r);
@@ -206,7 +212,8 @@ TEST_CASE("student_t, impulse and mixture draw through the SDK, bit for bit") {
       for (int i = 0; i < dim; ++i) {
         const float z = rng.normal();
         const ramppi::LogGammaTerms g = ramppi::log_gamma_terms(rng, 0.75f);
-        ref[r * dim + i] = 1.f * (z * ramppi::student_t_factor(1.5f, 0.69314718f + g.core + g.boost));
+        ref[r * dim + i] = 1.f *
+                           (z * ramppi::student_t_factor(1.5f, 0.69314718f + g.core + g.boost));
       }
     }
     CHECK(same_bits(w, ref));
@@ -232,8 +239,9 @@ TEST_CASE("noise plugins: draws pinned at their values before the SDK's shared d
       {"student_t", "", 0x25ee38306bcd6573ULL},
       {"student_t", "nu = 1.5", 0xe265b5ff81adc6faULL},
       {"mixture", "", 0x8807e4d9510546a4ULL},
-      {"mixture", "gaussian_weight = 1.0\nuniform_weight = 1.0\nimpulse_weight = 1.0\n"
-                  "student_t_weight = 1.0\nnone_weight = 1.0\nstudent_t_nu = 1.5",
+      {"mixture",
+       "gaussian_weight = 1.0\nuniform_weight = 1.0\nimpulse_weight = 1.0\n"
+       "student_t_weight = 1.0\nnone_weight = 1.0\nstudent_t_nu = 1.5",
        0x7dc25be9b09de5b4ULL},
   };
   for (const Pin& p : pins) {

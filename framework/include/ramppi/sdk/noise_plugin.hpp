@@ -28,9 +28,9 @@ void noise_sample(const void* params, int dim, int count, unsigned long long see
 }
 }  // namespace ramppi::detail
 
-#define RAMPPI_NOISE_PLUGIN(Math, NAME, DOC)                                             \
+#define RAMPPI_NOISE_PLUGIN(Math, NAME, DOC)                                                   \
   static const ::ramppi::NoiseOps ramppi_noise_ops_ = {&::ramppi::detail::noise_sample<Math>}; \
-  RAMPPI_EXPORT const ::ramppi::PluginDescriptor ramppi_plugin_descriptor;               \
-  const ::ramppi::PluginDescriptor ramppi_plugin_descriptor = {                          \
-      RAMPPI_DESCRIPTOR_HEAD(Math, ::ramppi::PluginKind::Noise, NAME, DOC), nullptr,      \
-      nullptr, &ramppi_noise_ops_, nullptr}
+  RAMPPI_EXPORT const ::ramppi::PluginDescriptor ramppi_plugin_descriptor;                     \
+  const ::ramppi::PluginDescriptor ramppi_plugin_descriptor = {                                \
+      RAMPPI_DESCRIPTOR_HEAD(Math, ::ramppi::PluginKind::Noise, NAME, DOC), nullptr, nullptr,  \
+      &ramppi_noise_ops_, nullptr}

@@ -28,18 +28,19 @@ constexpr ParamRange greater_than(double lo) { return ParamRange{lo, 0, 1, 0, 1,
 template <class Field>
 constexpr ParamType param_type_of() {
   if constexpr (std::is_same_v<Field, float>) return ParamType::Float;
-  else if constexpr (std::is_same_v<Field, int>) return ParamType::Int;
-  else if constexpr (std::is_same_v<Field, bool>) return ParamType::Bool;
-  else static_assert(sizeof(Field) == 0, "a parameter field must be float, int or bool");
+  else if constexpr (std::is_same_v<Field, int>)
+    return ParamType::Int;
+  else if constexpr (std::is_same_v<Field, bool>)
+    return ParamType::Bool;
+  else
+    static_assert(sizeof(Field) == 0, "a parameter field must be float, int or bool");
   return ParamType::Float;
 }
 
 // Per-plugin hook for checks across fields; specialise Validator<Math>::check.
 template <class Math>
 struct Validator {
-  static const char* check(const typename Math::Params&, const ValidateContext&) {
-    return nullptr;
-  }
+  static const char* check(const typename Math::Params&, const ValidateContext&) { return nullptr; }
 };
 
 // Checks that several plugins' RAMPPI_VALIDATE bodies share (host code). Each returns nullptr
@@ -91,6 +92,8 @@ struct ParamTable;  // defined by RAMPPI_PARAMS
 
 }  // namespace ramppi
 
+// The macros below are laid out by hand (clang-format breaks `#field` at a line start).
+// clang-format off
 // The table's first entry is a sentinel, so a plugin without parameters is RAMPPI_PARAMS(T).
 #define RAMPPI_PARAMS(Math, ...)                                                    \
   namespace ramppi::detail {                                                        \
@@ -144,3 +147,4 @@ struct ParamTable;  // defined by RAMPPI_PARAMS
 #else
 #define RAMPPI_EXPORT extern "C" __attribute__((visibility("default")))
 #endif
+// clang-format on
