@@ -10,6 +10,8 @@
 #pragma once
 #include <stddef.h>
 
+#include <cmath>
+#include <cstdio>
 #include <new>
 #include <type_traits>
 
@@ -26,19 +28,54 @@ constexpr ParamRange greater_than(double lo) { return ParamRange{lo, 0, 1, 0, 1,
 template <class Field>
 constexpr ParamType param_type_of() {
   if constexpr (std::is_same_v<Field, float>) return ParamType::Float;
-  else if constexpr (std::is_same_v<Field, int>) return ParamType::Int;
-  else if constexpr (std::is_same_v<Field, bool>) return ParamType::Bool;
-  else static_assert(sizeof(Field) == 0, "a parameter field must be float, int or bool");
+  else if constexpr (std::is_same_v<Field, int>)
+    return ParamType::Int;
+  else if constexpr (std::is_same_v<Field, bool>)
+    return ParamType::Bool;
+  else
+    static_assert(sizeof(Field) == 0, "a parameter field must be float, int or bool");
   return ParamType::Float;
 }
 
 // Per-plugin hook for checks across fields; specialise Validator<Math>::check.
 template <class Math>
 struct Validator {
-  static const char* check(const typename Math::Params&, const ValidateContext&) {
-    return nullptr;
-  }
+  static const char* check(const typename Math::Params&, const ValidateContext&) { return nullptr; }
 };
+
+// Checks that several plugins' RAMPPI_VALIDATE bodies share (host code). Each returns nullptr
+// or a message naming `name`, kept in a thread-local buffer until the next call.
+
+// A per-component list: 1 entry (every component) or state_dim entries. state_dim = 0
+// (unknown) accepts only 1 entry.
+inline const char* check_per_component_count(const char* name, int n, int state_dim) {
+  thread_local char msg[200];
+  if (n == 1 || (state_dim > 0 && n == state_dim)) return nullptr;
+  std::snprintf(msg, sizeof msg, "%s has %d entries: give 1 (all components) or state_dim = %d",
+                name, n, state_dim);
+  return msg;
+}
+
+// A list of 0-based state indices (config numbers, so floats): integers in [0, state_dim)
+// (the upper bound only when state_dim > 0), none listed twice.
+inline const char* check_state_indices(const char* name, const float* v, int n, int state_dim) {
+  thread_local char msg[200];
+  for (int c = 0; c < n; ++c) {
+    if (v[c] != std::floor(v[c]) || v[c] < 0.f || (state_dim > 0 && v[c] >= state_dim)) {
+      std::snprintf(msg, sizeof msg,
+                    "%s[%d] = %g: must be an integer state index in [0, state_dim = %d)", name, c,
+                    v[c], state_dim);
+      return msg;
+    }
+    for (int e = 0; e < c; ++e)
+      if (v[e] == v[c]) {
+        std::snprintf(msg, sizeof msg, "%s lists index %g twice (positions %d and %d)", name, v[c],
+                      e, c);
+        return msg;
+      }
+  }
+  return nullptr;
+}
 
 namespace detail {
 template <class Math>
@@ -55,6 +92,8 @@ struct ParamTable;  // defined by RAMPPI_PARAMS
 
 }  // namespace ramppi
 
+// The macros below are laid out by hand (clang-format breaks `#field` at a line start).
+// clang-format off
 // The table's first entry is a sentinel, so a plugin without parameters is RAMPPI_PARAMS(T).
 #define RAMPPI_PARAMS(Math, ...)                                                    \
   namespace ramppi::detail {                                                        \
@@ -108,3 +147,4 @@ struct ParamTable;  // defined by RAMPPI_PARAMS
 #else
 #define RAMPPI_EXPORT extern "C" __attribute__((visibility("default")))
 #endif
+// clang-format on
