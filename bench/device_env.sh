@@ -34,8 +34,8 @@ sanitize() {
   local limit=$1 layout tool
   for layout in split block; do
     for tool in memcheck racecheck; do
-      RAMPPI_CUDA_RISK_LAYOUT=$layout timeout "$limit" compute-sanitizer --tool $tool --print-limit 20 \
-        $b bench $cfg --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_${tool}_$layout.txt" 2>&1
+      timeout "$limit" compute-sanitizer --tool $tool --print-limit 20 \
+        $b bench $cfg --set controller.cuda.risk_layout=$layout --iterations 1 --warmup 1 > "$OUTDIR/sanitizer_${tool}_$layout.txt" 2>&1
       echo "compute-sanitizer $tool ($layout layout) rc=$?: $(grep -E 'ERROR SUMMARY|RACECHECK SUMMARY' "$OUTDIR/sanitizer_${tool}_$layout.txt" | tail -1)"
     done
   done

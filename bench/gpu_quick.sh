@@ -10,7 +10,7 @@ source "$(dirname "$0")/device_env.sh"
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
 for l in split block; do
-  RAMPPI_CUDA_RISK_LAYOUT=$l ./build/tests/test_cuda > "$OUTDIR/test_cuda_$l.txt" 2>&1
+  ./build/tests/test_cuda > "$OUTDIR/test_cuda_$l.txt" 2>&1
   echo "test_cuda ($l layout) rc=$? $(grep 'test cases' "$OUTDIR/test_cuda_$l.txt")"
 done
 grep -h -B3 -A12 "ERROR" "$OUTDIR"/test_cuda_*.txt | head -40

@@ -13,8 +13,8 @@ nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.sm,clocks.max
 {
 ./build/tests/test_cuda > "$OUTDIR/test_cuda.txt" 2>&1; echo "test_cuda rc=$?"
 for layout in block split; do
-  RAMPPI_CUDA_RISK_LAYOUT=$layout ./build/tests/test_cuda > "$OUTDIR/test_cuda_$layout.txt" 2>&1
-  echo "test_cuda (RAMPPI_CUDA_RISK_LAYOUT=$layout) rc=$?"
+  ./build/tests/test_cuda > "$OUTDIR/test_cuda_$layout.txt" 2>&1
+  echo "test_cuda (both layouts) rc=$?"
 done
 grep -h -B3 -A14 "ERROR" "$OUTDIR"/test_cuda*.txt | head -50
 grep -h "test cases" "$OUTDIR"/test_cuda*.txt

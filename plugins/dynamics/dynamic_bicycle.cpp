@@ -14,7 +14,9 @@
 // Integrated with `substeps` sub-steps of euler / midpoint / rk4 per controller step. Over
 // 2 s at DT 0.02 s against rk4 x 200 (max error in omega): the authors' euler x 1 0.9 rad/s,
 // rk4 x 1 5e-4 at speed but 0.4 when starting from 0.1 m/s (stiff tyres), rk4 x 4 1.2e-3.
-// anchors.md's figures are reproduced with throttle 0.6 and steering 0.3 sin(10 t) from 1 m/s.
+// The authors' figures (one Euler step per 0.02 s: vy 0.97 m/s, yaw rate -0.11 rad/s after 2 s;
+// converged: 0.69 m/s, 0.77 rad/s) are reproduced with throttle 0.6 and steering 0.3 sin(10 t)
+// from 1 m/s (tests/plugins/test_dynamics.cpp).
 #include <ramppi/plugin.hpp>
 
 RAMPPI_DEVICE_CODE(DynamicBicycle,

@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "ramppi/sim/world.hpp"
 #include "cuda_test_configs.hpp"
 #include "ramppi/config.hpp"
 
@@ -30,7 +31,7 @@ TEST_CASE("every shipped plugin is in a CUDA parity config") {
   std::set<std::string> covered;
   for (const auto& [name, text] : ramppi::test::cuda_configs()) {
     CAPTURE(name);
-    const auto c = ramppi::parse_controller_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+    const auto c = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
     covered.insert(c.dynamics.descriptor().name);
     for (const auto* list : {&c.running, &c.terminal, &c.risk_costs})
       for (const auto& t : *list) covered.insert(t.plugin.descriptor().name);

@@ -48,11 +48,16 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
     MESSAGE("SKIPPED: no CUDA device: " << why);
     return;
   }
+  // Both RA-MPPI kernel layouts (controller.cuda.risk_layout), each against the CPU backend.
+  for (const auto layout : {ramppi::CudaRiskLayout::block, ramppi::CudaRiskLayout::split})
   for (const auto& [name, text] : ramppi::test::cuda_configs()) {
     CAPTURE(name);
+    CAPTURE(static_cast<int>(layout));
     auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
     auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
     gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
+    gpu_cfg.settings.cuda.risk_layout = layout;
+    if (layout == ramppi::CudaRiskLayout::split && !gpu_cfg.risk.enabled) continue;  // MPPI: one layout
     const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
     const bool counting = name.rfind("chance", 0) == 0;
     ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));

@@ -136,7 +136,7 @@ TEST_CASE("plugin-specific validation runs") {
 
 TEST_CASE("one route: a config built in C++ is checked by the Controller with the loader's rules") {
   auto error_of_built = [](const std::function<void(ramppi::ControllerConfig&)>& change) {
-    ramppi::ControllerConfig c = ramppi::parse_controller_config(kBase, "c.toml");
+    ramppi::ControllerConfig c = ramppi::parse_world_config(kBase, "c.toml");
     c.source.clear();  // made in code: the message names C++
     change(c);
     try {

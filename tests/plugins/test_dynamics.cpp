@@ -128,10 +128,10 @@ TEST_CASE("dynamic_bicycle: every parameter is settable from TOML") {
   CHECK_THROWS_AS(dyn("dynamic_bicycle", "m = 0.0"), ramppi::ConfigError);
 }
 
-// anchors.md: "one Euler step per 0.02 s gave vy 0.97 m/s and yaw rate -0.11 rad/s after 2 s,
+// The authors' platform, as measured for ramppi: "one Euler step per 0.02 s gave vy 0.97 m/s and yaw rate -0.11 rad/s after 2 s,
 // where the converged solution (50 sub-steps) gives 0.69 m/s and 0.77 rad/s". The steering
 // sine that reproduces both pairs is 0.3 sin(10 t) rad (found by a search over amplitude,
-// frequency and phase; front_force_factor 0.9). The anchors' "converged" 50 sub-steps are
+// frequency and phase; front_force_factor 0.9). Those "converged" 50 sub-steps are
 // Euler sub-steps: rk4 x 50 gives vy 0.685, omega 0.785 (Euler x 50 is 0.017 rad/s off).
 TEST_CASE("dynamic_bicycle: reproduces the anchors' Euler and 50-sub-step numbers") {
   const State e1 = anchor_run(dyn("dynamic_bicycle", "integrator = \"euler\"\nsubsteps = 1"));
