@@ -39,8 +39,11 @@ std::vector<float> Controller::compute(std::span<const float> x) {
       throw std::invalid_argument(
           fmt::format("Controller::compute: state component {} is {}: pass a finite state", i, x[i]));
   std::vector<float> u(control_dim());
-  backend_->iterate(x, iteration_++, u);
   diag_fresh_ = false;
+  // A plugin that fails throws PluginError out of iterate(); V and the iteration number stay
+  // as they were (the CPU backend updates V only after every sample is done).
+  backend_->iterate(x, iteration_, u);
+  ++iteration_;
   return u;
 }
 

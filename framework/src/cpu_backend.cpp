@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "ramppi/controller.hpp"
+#include "ramppi/plugin_host.hpp"
 #include "ramppi/sdk/philox.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/sdk/risk_stage.hpp"
@@ -150,8 +151,10 @@ class CpuBackend final : public Backend {
     for (int k = 0; k < K_; ++k) {
       const float* u = U_.data() + static_cast<size_t>(m0) * ustride + k * nu_;
       for (const CostTerm& t : c_.running)
-        t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(), u,
-                                               ustride, k, t.weight, cost);
+        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n,
+                                                            s.x.data(), u, ustride, k, t.weight,
+                                                            cost),
+                     t.plugin, "accumulate (running cost)");
       if (gamma != 0.f) {
         const float* v = V_.data() + k * nu_;
         for (int i = 0; i < n; ++i) {
@@ -162,12 +165,15 @@ class CpuBackend final : public Backend {
           cost[i] += gamma * acc;
         }
       }
-      dyn.step(c_.dynamics.params(), n, s.x.data(), u, ustride, c_.settings.dt_s, s.xn.data());
+      check_status(dyn.step(c_.dynamics.params(), n, s.x.data(), u, ustride, c_.settings.dt_s,
+                            s.xn.data()),
+                   c_.dynamics, "step");
       std::swap(s.x, s.xn);
     }
     for (const CostTerm& t : c_.terminal)
-      t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(), nullptr, 0,
-                                             K_, t.weight, cost);
+      check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(),
+                                                          nullptr, 0, K_, t.weight, cost),
+                   t.plugin, "accumulate (terminal cost)");
     for (int i = 0; i < n; ++i) S_[m0 + i] = cost[i];
   }
 
@@ -186,16 +192,20 @@ class CpuBackend final : public Backend {
       float* l = s.step_cost.data();
       std::fill(l, l + N, 0.f);
       for (const CostTerm& t : c_.risk_costs)
-        t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, N, s.rx.data(), u, 0, k,
-                                               t.weight, l);
+        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, N,
+                                                            s.rx.data(), u, 0, k, t.weight, l),
+                     t.plugin, "accumulate (risk cost)");
       for (int n = 0; n < N; ++n) {
         s.L[n] += l[n];
         s.peak[n] = std::max(s.peak[n], l[n]);
       }
-      noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed, kRngDisturbance,
-                   iteration_, m, 0, k, s.w.data());
-      dyn.disturbed_step(c_.dynamics.params(), N, s.rx.data(), u, 0, s.w.data(),
-                         c_.disturbance.scale.data(), c_.settings.dt_s, s.rxn.data());
+      check_status(noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed,
+                                kRngDisturbance, iteration_, m, 0, k, s.w.data()),
+                   c_.disturbance.noise, "sample");
+      check_status(dyn.disturbed_step(c_.dynamics.params(), N, s.rx.data(), u, 0, s.w.data(),
+                                      c_.disturbance.scale.data(), c_.settings.dt_s,
+                                      s.rxn.data()),
+                   c_.dynamics, "disturbed_step");
       std::swap(s.rx, s.rxn);
     }
     double sum = 0;
@@ -204,7 +214,10 @@ class CpuBackend final : public Backend {
     const float B = c_.risk.variance_scale;
     for (int n = 0; n < N; ++n) s.L[n] = variance_scaled(s.L[n], mean, B);
     RiskSamplesView view{s.L.data(), s.peak.data(), s.sorted.data(), N};
-    return c_.risk_metric.descriptor().risk->evaluate(c_.risk_metric.params(), &view);
+    float rho = 0;
+    check_status(c_.risk_metric.descriptor().risk->evaluate(c_.risk_metric.params(), &view, &rho),
+                 c_.risk_metric, "evaluate");
+    return rho;
   }
 
   // Lines 22-24: weights with beta = min S~, V+ = sum w U / sum w; then the warm-start shift.

@@ -147,8 +147,9 @@ void bind_params(PluginInstance& inst, const toml::table& table,
     throw ConfigError(fmt::format("{}; plugin '{}' takes: {}", e.what(), d.name,
                                   list.empty() ? "no parameters" : list));
   }
-  if (const char* msg = d.validate_params(inst.params(), &ctx))
-    r.fail_here(fmt::format("plugin '{}': {}", d.name, msg));
+  const char* problem = nullptr;
+  check_status(d.validate_params(inst.params(), &ctx, &problem), inst, "validate_params");
+  if (problem) r.fail_here(fmt::format("plugin '{}': {}", d.name, problem));
 }
 
 }  // namespace ramppi::detail

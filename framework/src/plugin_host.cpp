@@ -177,11 +177,18 @@ PluginInstance PluginHost::instantiate(std::string_view name, PluginKind expecte
 
 // ---- PluginInstance ---------------------------------------------------------------------
 
+void throw_plugin_failure(const PluginInstance& plugin, const char* op, PluginStatus status) {
+  throw PluginError(PluginError::Reason::OpFailed,
+                    fmt::format("{} plugin '{}' ({}) failed in {}: {}",
+                                to_string(plugin.descriptor().kind), plugin.name(),
+                                plugin.file().string(), op, status ? status : "(no message)"));
+}
+
 PluginInstance::PluginInstance(const LoadedPlugin& plugin)
     : plugin_(plugin), name_(plugin.descriptor->name) {
   // vector<unsigned char> storage from operator new is aligned for any fundamental type.
   params_.resize(std::max<size_t>(plugin.descriptor->params_size, 1));
-  plugin.descriptor->init_params(params_.data());
+  check_status(plugin.descriptor->init_params(params_.data()), *this, "init_params");
 }
 
 float PluginInstance::risk(const float* values, const float* peaks, int n) const {
@@ -192,18 +199,21 @@ float PluginInstance::risk(const float* values, const float* peaks, int n) const
     peaks = zeros.data();
   }
   RiskSamplesView v{values, peaks, scratch.data(), n};
-  return descriptor().risk->evaluate(params(), &v);
+  float rho = 0;
+  check_status(descriptor().risk->evaluate(params(), &v, &rho), *this, "evaluate");
+  return rho;
 }
 
 void PluginInstance::sample_noise(int dim, int count, unsigned long long seed, unsigned purpose,
                                   unsigned iteration, unsigned sample, unsigned rollout0,
                                   unsigned step, float* w) const {
-  descriptor().noise->sample(params(), dim, count, seed, purpose, iteration, sample, rollout0,
-                             step, w);
+  check_status(descriptor().noise->sample(params(), dim, count, seed, purpose, iteration, sample,
+                                          rollout0, step, w),
+               *this, "sample");
 }
 
 void PluginInstance::step(const float* x, const float* u, float dt, float* x_next) const {
-  descriptor().dynamics->step(params(), 1, x, u, 0, dt, x_next);
+  check_status(descriptor().dynamics->step(params(), 1, x, u, 0, dt, x_next), *this, "step");
 }
 
 }  // namespace ramppi

@@ -30,10 +30,27 @@ void ThreadPool::run(int chunks, const std::function<void(int, int)>& fn) {
     ++generation_;
   }
   cv_.notify_all();
-  for (int c; (c = next_.fetch_add(1)) < chunks;) fn(c, 0);
+  run_chunks(fn, chunks, 0);
   std::unique_lock<std::mutex> l(m_);
   done_cv_.wait(l, [this] { return busy_ == 0; });
   job_ = nullptr;
+  if (error_) {
+    std::exception_ptr e = std::move(error_);
+    error_ = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+void ThreadPool::run_chunks(const std::function<void(int, int)>& fn, int chunks, int worker) {
+  for (int c; (c = next_.fetch_add(1)) < chunks;) {
+    try {
+      fn(c, worker);
+    } catch (...) {
+      next_.store(chunks);  // hand out no more chunks: their results would be thrown away
+      std::lock_guard<std::mutex> l(m_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
 }
 
 void ThreadPool::work(int worker) {
@@ -49,7 +66,7 @@ void ThreadPool::work(int worker) {
       job = job_;
       chunks = chunks_;
     }
-    for (int c; (c = next_.fetch_add(1)) < chunks;) (*job)(c, worker);
+    run_chunks(*job, chunks, worker);
     {
       std::lock_guard<std::mutex> l(m_);
       if (--busy_ == 0) done_cv_.notify_one();

@@ -1,9 +1,15 @@
 // A fixed set of worker threads running chunks of a parallel loop. Results never depend on
 // the number of threads: each chunk writes only its own outputs, and every random number
 // comes from the counter-based generator.
+//
+// Errors: a chunk that throws (on a worker or on the calling thread) stops the hand-out of
+// further chunks; run() waits until every thread has left the job, then rethrows the first
+// exception caught. So no chunk runs once run() has returned, normally or by throwing, and the
+// caller may free what the chunks use.
 #pragma once
 #include <atomic>
 #include <condition_variable>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -16,11 +22,13 @@ class ThreadPool {
   explicit ThreadPool(int threads);  // 0 = hardware concurrency
   ~ThreadPool();
   int size() const { return static_cast<int>(workers_.size()) + 1; }
-  // Calls fn(chunk, worker) for chunk in [0, chunks); worker in [0, size()). Blocks.
+  // Calls fn(chunk, worker) for chunk in [0, chunks); worker in [0, size()). Blocks; rethrows
+  // the first exception of a chunk once no chunk runs any more (the other chunks may not run).
   void run(int chunks, const std::function<void(int, int)>& fn);
 
  private:
   void work(int worker);
+  void run_chunks(const std::function<void(int, int)>& fn, int chunks, int worker);
   std::vector<std::thread> workers_;
   std::mutex m_;
   std::condition_variable cv_, done_cv_;
@@ -30,6 +38,7 @@ class ThreadPool {
   int busy_ = 0;
   unsigned generation_ = 0;
   bool stop_ = false;
+  std::exception_ptr error_;  // the first exception of this job, under m_
 };
 
 }  // namespace ramppi::detail

@@ -61,7 +61,7 @@ TEST_CASE("an ABI version mismatch") {
   std::string msg;
   CHECK(reason_of(host, "badabi", PluginKind::Risk, msg) == PluginError::Reason::AbiMismatch);
   CHECK(msg.find("ABI version 999") != std::string::npos);
-  CHECK(msg.find("speaks version 1") != std::string::npos);
+  CHECK(msg.find("speaks version 2") != std::string::npos);
   CHECK(msg.find("rebuild") != std::string::npos);
 }
 

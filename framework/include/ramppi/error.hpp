@@ -11,10 +11,11 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A plugin that cannot be found or loaded, or is not what the config asked for.
+// A plugin that cannot be found or loaded, or is not what the config asked for; or one whose
+// code threw in an operation (OpFailed: the message names the plugin, its file and the op).
 class PluginError : public std::runtime_error {
  public:
-  enum class Reason { NotFound, LoadFailed, NoDescriptor, AbiMismatch, WrongKind, BadParams };
+  enum class Reason { NotFound, LoadFailed, NoDescriptor, AbiMismatch, WrongKind, BadParams, OpFailed };
   PluginError(Reason r, const std::string& msg) : std::runtime_error(msg), reason_(r) {}
   Reason reason() const { return reason_; }
 

@@ -44,7 +44,8 @@ class PluginInstance {
   template <class P>
   P& as() { return *reinterpret_cast<P*>(params_.data()); }
 
-  // Convenience calls for one-off use (tests, tools); the backends call the ops directly.
+  // Convenience calls for one-off use (tests, tools); the backends call the ops directly (and
+  // pass their status to check_status). These throw PluginError when the plugin fails.
   float risk(const float* values, const float* peaks, int n) const;
   void sample_noise(int dim, int count, unsigned long long seed, unsigned purpose,
                     unsigned iteration, unsigned sample, unsigned rollout0, unsigned step,
@@ -58,6 +59,15 @@ class PluginInstance {
 };
 
 std::vector<std::filesystem::path> default_plugin_search_path();
+
+// What a plugin operation returned: nothing when it succeeded, else throws PluginError
+// (OpFailed) "<kind> plugin '<name>' (<file>) failed in <op>: <message>".
+[[noreturn]] void throw_plugin_failure(const PluginInstance& plugin, const char* op,
+                                       PluginStatus status);
+inline void check_status(PluginStatus status, const PluginInstance& plugin, const char* op) {
+  if (status) [[unlikely]]
+    throw_plugin_failure(plugin, op, status);
+}
 
 class PluginHost {
  public:

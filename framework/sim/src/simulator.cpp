@@ -66,10 +66,12 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       p.disturbance.noise.sample_noise(nx, 1, p.seed, kRngPlant, static_cast<unsigned>(step), 0,
                                        0, 0, w.data());
     if (p.disturbed)
-      dyn.disturbed_step(p.dynamics.params(), 1, x.data(), u.data(), 0, w.data(),
-                         p.disturbance.scale.data(), p.dt_s, xn.data());
+      check_status(dyn.disturbed_step(p.dynamics.params(), 1, x.data(), u.data(), 0, w.data(),
+                                      p.disturbance.scale.data(), p.dt_s, xn.data()),
+                   p.dynamics, "disturbed_step (plant)");
     else
-      dyn.step(p.dynamics.params(), 1, x.data(), u.data(), 0, p.dt_s, xn.data());
+      check_status(dyn.step(p.dynamics.params(), 1, x.data(), u.data(), 0, p.dt_s, xn.data()),
+                   p.dynamics, "step (plant)");
     x.swap(xn);
     const float tn = t + p.dt_s;
     if (!std::all_of(x.begin(), x.end(), [](float v) { return std::isfinite(v); })) {

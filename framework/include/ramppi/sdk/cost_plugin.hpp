@@ -13,12 +13,15 @@
 
 namespace ramppi::detail {
 template <class M>
-void cost_accumulate(const void* params, const CostContext* ctx, int count, const float* x,
-                     const float* u, int u_stride, int step, float weight, float* out) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  const int nx = ctx->state_dim;
-  for (int i = 0; i < count; ++i)
-    out[i] += weight * M::cost(p, *ctx, x + i * nx, u ? u + i * u_stride : nullptr, step);
+PluginStatus cost_accumulate(const void* params, const CostContext* ctx, int count,
+                             const float* x, const float* u, int u_stride, int step, float weight,
+                             float* out) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    const int nx = ctx->state_dim;
+    for (int i = 0; i < count; ++i)
+      out[i] += weight * M::cost(p, *ctx, x + i * nx, u ? u + i * u_stride : nullptr, step);
+  });
 }
 }  // namespace ramppi::detail
 

@@ -37,20 +37,24 @@ RAMPPI_HD inline void disturbed_step(const typename M::Params& p, const float* x
 
 namespace detail {
 template <class M>
-void dynamics_step_batch(const void* params, int count, const float* x, const float* u,
-                         int u_stride, float dt, float* x_next) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  for (int i = 0; i < count; ++i)
-    M::step(p, x + i * M::kStateDim, u + i * u_stride, dt, x_next + i * M::kStateDim);
+PluginStatus dynamics_step_batch(const void* params, int count, const float* x, const float* u,
+                                 int u_stride, float dt, float* x_next) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    for (int i = 0; i < count; ++i)
+      M::step(p, x + i * M::kStateDim, u + i * u_stride, dt, x_next + i * M::kStateDim);
+  });
 }
 template <class M>
-void dynamics_disturbed_batch(const void* params, int count, const float* x, const float* u,
-                              int u_stride, const float* w, const float* g, float dt,
-                              float* x_next) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  for (int i = 0; i < count; ++i)
-    disturbed_step<M>(p, x + i * M::kStateDim, u + i * u_stride, w + i * M::kStateDim, g, dt,
-                      x_next + i * M::kStateDim);
+PluginStatus dynamics_disturbed_batch(const void* params, int count, const float* x,
+                                      const float* u, int u_stride, const float* w,
+                                      const float* g, float dt, float* x_next) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    for (int i = 0; i < count; ++i)
+      disturbed_step<M>(p, x + i * M::kStateDim, u + i * u_stride, w + i * M::kStateDim, g, dt,
+                        x_next + i * M::kStateDim);
+  });
 }
 }  // namespace detail
 

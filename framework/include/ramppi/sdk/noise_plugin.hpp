@@ -13,14 +13,16 @@
 
 namespace ramppi::detail {
 template <class M>
-void noise_sample(const void* params, int dim, int count, unsigned long long seed,
-                  unsigned int purpose, unsigned int iteration, unsigned int sample,
-                  unsigned int rollout0, unsigned int step, float* w) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  for (int i = 0; i < count; ++i) {
-    RngStream rng(seed, purpose, iteration, sample, rollout0 + static_cast<unsigned>(i), step);
-    M::sample(p, rng, dim, w + i * dim);
-  }
+PluginStatus noise_sample(const void* params, int dim, int count, unsigned long long seed,
+                          unsigned int purpose, unsigned int iteration, unsigned int sample,
+                          unsigned int rollout0, unsigned int step, float* w) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    for (int i = 0; i < count; ++i) {
+      RngStream rng(seed, purpose, iteration, sample, rollout0 + static_cast<unsigned>(i), step);
+      M::sample(p, rng, dim, w + i * dim);
+    }
+  });
 }
 }  // namespace ramppi::detail
 

@@ -10,6 +10,7 @@
 #pragma once
 #include <stddef.h>
 
+#include <exception>
 #include <new>
 #include <type_traits>
 
@@ -41,13 +42,49 @@ struct Validator {
 };
 
 namespace detail {
+
+// Inside a catch handler: the message of the exception being handled, copied into this
+// thread's buffer (no allocation, so it cannot throw itself). Never empty.
+inline PluginStatus caught_status() noexcept {
+  static thread_local char buf[1024];
+  const char* what = "an exception that is not a std::exception";
+  try {
+    throw;
+  } catch (const std::bad_alloc&) {
+    what = "out of memory (std::bad_alloc)";
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+  }
+  if (!what || !*what) what = "an exception with an empty message";
+  size_t n = 0;
+  for (; what[n] && n + 1 < sizeof(buf); ++n) buf[n] = what[n];
+  buf[n] = '\0';
+  return buf;
+}
+
+// Runs f(); an exception becomes the status message instead of crossing the plugin ABI.
+template <class F>
+PluginStatus guarded(F&& f) noexcept {
+  try {
+    f();
+    return nullptr;
+  } catch (...) {
+    return caught_status();
+  }
+}
+
 template <class Math>
-void init_params(void* p) {
-  new (p) typename Math::Params{};
+PluginStatus init_params(void* p) noexcept {
+  return guarded([&] { new (p) typename Math::Params{}; });
 }
 template <class Math>
-const char* validate_params(const void* p, const ValidateContext* ctx) {
-  return Validator<Math>::check(*static_cast<const typename Math::Params*>(p), *ctx);
+PluginStatus validate_params(const void* p, const ValidateContext* ctx,
+                             const char** problem) noexcept {
+  *problem = nullptr;
+  return guarded([&] {
+    *problem = Validator<Math>::check(*static_cast<const typename Math::Params*>(p), *ctx);
+  });
 }
 template <class Math>
 struct ParamTable;  // defined by RAMPPI_PARAMS

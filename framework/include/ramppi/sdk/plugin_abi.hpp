@@ -1,4 +1,4 @@
-// ramppi SDK: the binary contract between the host and a plugin shared library (ABI v1).
+// ramppi SDK: the binary contract between the host and a plugin shared library (ABI v2).
 //
 // A plugin library exports exactly one symbol, `ramppi_plugin_descriptor`, of type
 // PluginDescriptor (extern "C", default visibility). The host checks `magic` and
@@ -6,7 +6,13 @@
 // RAMPPI_*_PLUGIN macros of dynamics_plugin.hpp, cost_plugin.hpp, noise_plugin.hpp and
 // risk_plugin.hpp fill it from the plugin's math struct and parameter table.
 //
-// Everything that crosses the boundary is plain data or a C function pointer.
+// Everything that crosses the boundary is plain data or a C function pointer, and no exception
+// crosses it: every operation returns a PluginStatus, nullptr when it succeeded, else the
+// message of what the plugin's code threw (the macros catch everything in every operation).
+// The host turns a message into a PluginError naming the plugin and the operation.
+//
+// ABI history: v1 operations returned void (risk: the float); v2 returns PluginStatus from
+// every operation (risk: rho through an out parameter; validate: the problem through one).
 #pragma once
 #include <stddef.h>
 #include <stdint.h>
@@ -16,8 +22,12 @@
 namespace ramppi {
 
 constexpr uint32_t kPluginMagic = 0x49504D52u;  // "RMPI"
-constexpr uint32_t kPluginAbiVersion = 1;
+constexpr uint32_t kPluginAbiVersion = 2;
 #define RAMPPI_DESCRIPTOR_SYMBOL "ramppi_plugin_descriptor"
+
+// nullptr: the operation succeeded. Otherwise a message (what the plugin threw), in the plugin's
+// thread-local storage until its next operation on the same thread: copy it before calling again.
+using PluginStatus = const char*;
 
 enum class PluginKind : int32_t { Dynamics = 1, Cost = 2, Noise = 3, Risk = 4 };
 
@@ -82,34 +92,35 @@ struct DynamicsOps {
   const char* control_names;  // comma-separated
   // x_next[i] = F(x[i], u[i]) for i < count; x, x_next: [count][state_dim];
   // u: element i at u + i * u_stride (stride 0: one control for all).
-  void (*step)(const void* params, int count, const float* x, const float* u, int u_stride,
-               float dt, float* x_next);
+  PluginStatus (*step)(const void* params, int count, const float* x, const float* u,
+                       int u_stride, float dt, float* x_next);
   // Disturbed step x~_{k+1} = F~(x~_k, u_k, w_k); w: [count][state_dim]; g: per-state scale.
   // The default is F(x, u) + g .* w; a plugin may define its own.
-  void (*disturbed_step)(const void* params, int count, const float* x, const float* u,
-                         int u_stride, const float* w, const float* g, float dt,
-                         float* x_next);
+  PluginStatus (*disturbed_step)(const void* params, int count, const float* x, const float* u,
+                                 int u_stride, const float* w, const float* g, float dt,
+                                 float* x_next);
   int32_t has_custom_disturbed_step;
 };
 
 struct CostOps {
   // out[i] += weight * cost(x[i], u[i]) for i < count; u == nullptr at the terminal state.
-  void (*accumulate)(const void* params, const CostContext* ctx, int count, const float* x,
-                     const float* u, int u_stride, int step, float weight, float* out);
+  PluginStatus (*accumulate)(const void* params, const CostContext* ctx, int count,
+                             const float* x, const float* u, int u_stride, int step, float weight,
+                             float* out);
 };
 
 struct NoiseOps {
   // w[i][0..dim) for i < count, each from its own stream
   // RngStream(seed, purpose, iteration, sample, rollout0 + i, step).
-  void (*sample)(const void* params, int dim, int count, unsigned long long seed,
-                 unsigned int purpose, unsigned int iteration, unsigned int sample,
-                 unsigned int rollout0, unsigned int step, float* w);
+  PluginStatus (*sample)(const void* params, int dim, int count, unsigned long long seed,
+                         unsigned int purpose, unsigned int iteration, unsigned int sample,
+                         unsigned int rollout0, unsigned int step, float* w);
 };
 
 struct RiskSamplesView;  // risk_samples.hpp
 struct RiskOps {
-  // rho = risk of the N (already B-scaled) risk costs of one sample.
-  float (*evaluate)(const void* params, const RiskSamplesView* samples);
+  // *rho = risk of the N (already B-scaled) risk costs of one sample.
+  PluginStatus (*evaluate)(const void* params, const RiskSamplesView* samples, float* rho);
 };
 
 // What validate() may check parameters against.
@@ -132,10 +143,12 @@ struct PluginDescriptor {
   int32_t n_params;
   size_t params_size;    // sizeof(Params)
   size_t params_align;
-  void (*init_params)(void* params);  // placement-new the defaults
-  // nullptr when the values are admissible together, else a message naming the fields.
-  // The message lives in thread-local storage until the next call.
-  const char* (*validate_params)(const void* params, const ValidateContext* ctx);
+  PluginStatus (*init_params)(void* params);  // placement-new the defaults
+  // *problem = nullptr when the values are admissible together, else a message naming the
+  // fields (in thread-local storage until the next call). The status says whether the check
+  // itself threw.
+  PluginStatus (*validate_params)(const void* params, const ValidateContext* ctx,
+                                  const char** problem);
 
   // Device code for the CUDA backend: the math struct's source text and its type name.
   const char* device_source;

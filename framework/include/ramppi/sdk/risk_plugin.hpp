@@ -26,10 +26,12 @@
 
 namespace ramppi::detail {
 template <class M>
-float risk_evaluate(const void* params, const RiskSamplesView* view) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  HostSamples s(*view);
-  return M::evaluate(p, s);
+PluginStatus risk_evaluate(const void* params, const RiskSamplesView* view, float* rho) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    HostSamples s(*view);
+    *rho = M::evaluate(p, s);
+  });
 }
 }  // namespace ramppi::detail
 
