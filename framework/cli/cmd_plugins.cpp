@@ -1,6 +1,9 @@
 #include <fmt/format.h>
 
+#include <filesystem>
+
 #include "commands.hpp"
+#include "ramppi/error.hpp"
 #include "ramppi/param_text.hpp"
 #include "ramppi/plugin_host.hpp"
 
@@ -9,6 +12,21 @@ namespace ramppi::cli {
 int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& only) {
   PluginHost host;
   host.prepend_search_path({extra_dirs.begin(), extra_dirs.end()});
+  // One plugin: the file a config naming it gets (the first on the search path), or its error.
+  if (!only.empty()) {
+    for (const auto& dir : host.search_path()) {
+      const std::filesystem::path f = dir / fmt::format("ramppi_{}.so", only);
+      std::error_code ec;
+      if (!std::filesystem::exists(f, ec)) continue;
+      try {
+        host.load_file(f);
+      } catch (const PluginError& e) {
+        fmt::print(stderr, "error: {} (a config naming '{}' gets this error)\n", e.what(), only);
+        return 3;
+      }
+      break;
+    }
+  }
   auto found = host.discover();
   fmt::print("plugin search path:\n");
   for (const auto& d : host.search_path()) fmt::print("  {}\n", d.string());
@@ -34,8 +52,10 @@ int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& o
       }
     }
   }
-  for (const auto& [file, msg] : found.failures)
+  for (const auto& [file, msg] : found.failures) {
+    if (!only.empty() && file.filename() != fmt::format("ramppi_{}.so", only)) continue;
     fmt::print(stderr, "\nwarning: skipped {}: {}\n", file.string(), msg);
+  }
   return 0;
 }
 

@@ -82,11 +82,14 @@ class PluginHost {
 
   // Throws PluginError (NotFound, LoadFailed, NoDescriptor, AbiMismatch, WrongKind).
   const LoadedPlugin& load(std::string_view name, PluginKind expected);
-  // Loads a plugin file by path without a kind check (used by discover()).
+  // Loads a plugin file by path without a kind check (used by discover()). The file must be a
+  // complete ELF shared object for this machine (checked before dlopen: PluginError LoadFailed
+  // saying what the file is: unreadable, empty, not ELF, truncated, another type or machine).
   const LoadedPlugin& load_file(const std::filesystem::path& file);
 
   // Every plugin file on the search path (first occurrence of each name wins), and the
-  // files that failed to load with their messages.
+  // files that failed to load with their messages (a failure that comes before a good file of
+  // the same name says so: configs get the failure).
   struct Discovery {
     std::vector<const LoadedPlugin*> plugins;
     std::vector<std::pair<std::filesystem::path, std::string>> failures;
