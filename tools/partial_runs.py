@@ -2,7 +2,8 @@
 """Score the runs of a study folder from their logs, finished or not.
 
 A study point that was stopped before its laps were done (a device call's time limit, a kill)
-leaves no summary.json, but its log.csv holds every logged step so far. This counts, per point,
+leaves no summary.json, but its log (log.csv.tmp until the run is over, then log.csv) holds every
+logged step so far. This counts, per point,
 the scored laps completed (warm-up laps and the unfinished last lap left out), the obstacle
 entries and track exits in them, and the mean lap time. Entries and exits are seen only at the
 logged steps (run.log_every), so with log_every > 1 they undercount the run's own
@@ -40,7 +41,7 @@ def main(dirs):
         print(f"{'point':<62} {'done':>4} {'laps':>5} {'entries':>7} {'per lap':>7} {'exits':>5} {'lap s':>6}")
         for p in sorted(os.listdir(points)):
             d = os.path.join(points, p)
-            if not os.path.isfile(os.path.join(d, "log.csv")):
+            if run_logs.log_file(d) is None:
                 continue
             laps, entries, exits, lap_s = score(d)
             done = "yes" if os.path.isfile(os.path.join(d, "summary.json")) else "no"

@@ -17,6 +17,16 @@ def warmup_laps(run_dir):
 Step = collections.namedtuple("Step", "t x y lap scored entered exited")
 
 
+def log_file(run_dir):
+    """A run folder's log: log.csv, or log.csv.tmp for a run cut short (killed, or a failed write:
+    ramppi writes log.csv.tmp and renames it to log.csv when the run is over); None when neither."""
+    for name in ("log.csv", "log.csv.tmp"):
+        f = os.path.join(run_dir, name)
+        if os.path.isfile(f):
+            return f
+    return None
+
+
 def log_steps(run_dir):
     """The logged plant steps of a run folder's log.csv, in order, as Steps: the time t, the
     position (the log's 2nd and 3rd columns, the plant's x and y for every dynamics plugin), the
@@ -25,9 +35,11 @@ def log_steps(run_dir):
     (off_track = 1 after a logged step with 0)."""
     warm = warmup_laps(run_dir)
     inside = off = False
-    with open(os.path.join(run_dir, "log.csv"), newline="") as f:
+    with open(log_file(run_dir), newline="") as f:
         for row in csv.DictReader(f):
             values = list(row.values())
+            if None in values or None in row:  # a last line cut short (a run killed mid-write)
+                break
             lap = int(float(row["lap"]))
             now_in, now_off = float(row["in_obstacle"]) != 0, float(row["off_track"]) != 0
             yield Step(float(row["t"]), float(values[1]), float(values[2]), lap, lap >= warm,

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "commands.hpp"
 #include "ramppi/config.hpp"
@@ -12,6 +11,7 @@
 #include "ramppi/error.hpp"
 #include "ramppi/sim/simulator.hpp"
 #include "ramppi/sim/statistics.hpp"
+#include "ramppi/sim/text_files.hpp"
 
 namespace ramppi::cli {
 
@@ -41,24 +41,24 @@ void print_filter(Controller& c, const std::string& label = "risk filter") {
 // the same iteration's rho, S~ and weight under the probe's config.
 void write_samples(Controller& c, std::vector<Controller>& probes, const std::string& file) {
   const Diagnostics& d = c.diagnostics();
-  std::ofstream out(file);
-  if (!out) throw ConfigError(fmt::format("--samples-csv {}: cannot write this file", file));
+  std::string out;
   // Diagnostics: risk is M values (0 without a risk stage), controls [M][K][nu].
   const size_t M = d.cost.size(), nu = static_cast<size_t>(c.control_dim());
   const size_t stride = static_cast<size_t>(c.config().settings.horizon) * nu;
-  out << "sample,cost,risk,total_cost,weight";
-  for (size_t j = 0; j < nu; ++j) out << ",u0_" << j;  // the sample's first control
-  for (size_t p = 1; p <= probes.size(); ++p) out << fmt::format(",risk_p{0},total_cost_p{0},weight_p{0}", p);
-  out << "\n";
+  out += "sample,cost,risk,total_cost,weight";
+  for (size_t j = 0; j < nu; ++j) out += fmt::format(",u0_{}", j);  // the sample's first control
+  for (size_t p = 1; p <= probes.size(); ++p) out += fmt::format(",risk_p{0},total_cost_p{0},weight_p{0}", p);
+  out += "\n";
   std::vector<const Diagnostics*> pd;
   for (Controller& p : probes) pd.push_back(&p.diagnostics());
   for (size_t m = 0; m < M; ++m) {
-    out << fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], d.risk[m], d.total_cost[m], d.weights[m]);
-    for (size_t j = 0; j < nu; ++j) out << fmt::format(",{:.9g}", d.controls[m * stride + j]);
+    out += fmt::format("{},{:.9g},{:.9g},{:.9g},{:.9g}", m, d.cost[m], d.risk[m], d.total_cost[m], d.weights[m]);
+    for (size_t j = 0; j < nu; ++j) out += fmt::format(",{:.9g}", d.controls[m * stride + j]);
     for (const Diagnostics* q : pd)
-      out << fmt::format(",{:.9g},{:.9g},{:.9g}", q->risk[m], q->total_cost[m], q->weights[m]);
-    out << "\n";
+      out += fmt::format(",{:.9g},{:.9g},{:.9g}", q->risk[m], q->total_cost[m], q->weights[m]);
+    out += "\n";
   }
+  write_text(file, out);
 }
 
 // The config with --set (and a probe's override) applied, then the command's options. With
@@ -163,12 +163,12 @@ int cmd_bench(const BenchOptions& o) {
   }
   if (!o.samples_csv.empty()) write_samples(c, probes, o.samples_csv);
   if (!o.json.empty())
-    std::ofstream(o.json) << fmt::format(
+    write_text(o.json, fmt::format(
         "{{\"config\": \"{}\", \"backend\": \"{}\", \"M\": {}, \"N\": {}, \"K\": {}, "
         "\"median_ms\": {:.5f}, \"p10_ms\": {:.5f}, \"p90_ms\": {:.5f}, \"setup_ms\": {:.2f}, "
         "\"iterations\": {}}}\n",
         o.config, c.backend().name(), s.samples, N, s.horizon, q(0.5), q(0.1), q(0.9), setup_ms,
-        ms.size());
+        ms.size()));
   return 0;
 }
 

@@ -4,10 +4,12 @@
 
 #include <charconv>
 #include <exception>
+#include <filesystem>
 #include <string>
 
 #include "commands.hpp"
 #include "ramppi/error.hpp"
+#include "ramppi/sim/text_files.hpp"
 
 // A whole number of at least `lo`, with an error that says so ("--laps: must be a whole number
 // >= 1, got 0"); CLI's own PositiveNumber prints the range of a double.
@@ -118,6 +120,20 @@ int main(int argc, char** argv) {
   } catch (const ramppi::BackendError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 4;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // "filesystem error: cannot create directories: Permission denied [path]" as one sentence
+    // with the path and what to do.
+    std::string what = e.what(), op = "use";
+    const std::string head = "filesystem error: ";
+    if (what.rfind(head, 0) == 0) {
+      const auto end = what.find(": ", head.size());
+      if (end != std::string::npos) op = what.substr(head.size(), end - head.size());
+      if (op.rfind("cannot ", 0) == 0) op = op.substr(7);
+    }
+    fmt::print(stderr, "error: cannot {} {}{}: {}: {}\n", op, e.path1().string(),
+               e.path2().empty() ? "" : " -> " + e.path2().string(), e.code().message(),
+               ramppi::output_error_advice(e.code().value()));
+    return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 1;

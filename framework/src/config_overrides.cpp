@@ -1,6 +1,9 @@
 #include "ramppi/config_overrides.hpp"
 
 #include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
 #include <unistd.h>
 
 #include <algorithm>
@@ -157,12 +160,18 @@ fs::path config_with_overrides(const fs::path& config, const std::vector<std::st
   detail::absolutize(doc, fs::absolute(config).parent_path());
   const fs::path file = out_file.empty() ? new_temp_file(config) : out_file;
   if (file.has_parent_path()) fs::create_directories(file.parent_path());
+  errno = 0;
   std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}: check the folder", file.string()));
+  if (!out)
+    throw std::runtime_error(fmt::format("cannot write {}: {}: check the folder", file.string(),
+                                         std::strerror(errno ? errno : EIO)));
   out << "# " << config.string();
   for (const std::string& kv : sets) out << " --set " << kv;
   out << "\n" << doc << "\n";
-  if (!out) throw std::runtime_error(fmt::format("cannot write {}: check the free space", file.string()));
+  out.close();  // the buffered text reaches the file here: a full disk shows now, not never
+  if (!out)
+    throw std::runtime_error(fmt::format("cannot write {}: {}: check the free space",
+                                         file.string(), std::strerror(errno ? errno : EIO)));
   return file;
 }
 

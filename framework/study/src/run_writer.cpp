@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "ramppi/sim/text_files.hpp"
@@ -15,32 +15,29 @@ namespace ramppi {
 RunSummary run_to_folder(Controller& controller, const SimulationConfig& simulation,
                          const std::string& config_name, const fs::path& out, bool write_log,
                          const RunProgress& progress) {
-  fs::create_directories(out);
+  create_folder(out);
   write_text(out / "world.json", world_json(*controller.config().world));
   const auto& dyn = *controller.config().dynamics.descriptor().dynamics;
-  std::ofstream log;
-  const fs::path log_path = out / "log.csv";
+  // log.csv goes to log.csv.tmp and replaces log.csv once the run is over: a failed write (or
+  // run) leaves no log cut mid-line under the real name.
+  std::optional<OutputFile> log;
   if (write_log) {
-    log.open(log_path);
-    if (!log) throw std::runtime_error(fmt::format("cannot write {}", log_path.string()));
-    log << "t," << dyn.state_names << ',' << dyn.control_names << ",in_obstacle,off_track,lap\n";
+    log.emplace(out / "log.csv");
+    log->write(fmt::format("t,{},{},in_obstacle,off_track,lap\n", dyn.state_names, dyn.control_names));
   }
   Simulator sim(controller, simulation);
   std::string line;
   RunSummary s = sim.run(
       [&](const StepRecord& r) {
-        if (!write_log) return;
+        if (!log) return;
         line = fmt::format("{:.3f}", r.t);
         for (float v : r.x) line += fmt::format(",{:.6g}", v);
         for (float v : r.u) line += fmt::format(",{:.6g}", v);
         line += fmt::format(",{},{},{}\n", r.in_obstacle, r.off_track, r.lap);
-        log << line;
+        log->write(line);
       },
       progress);
-  if (write_log) {
-    log.close();
-    if (!log) throw std::runtime_error(fmt::format("cannot write {}", log_path.string()));
-  }
+  if (log) log->commit();
   write_text(out / "summary.json", summary_json(s, config_name));
   return s;
 }

@@ -42,7 +42,7 @@ int run_study(const StudyOptions& o) {
   const int workers = std::max(1, std::min<int>(st.workers > 0 ? st.workers : hw,
                                                 static_cast<int>(points.size())));
   const fs::path out = o.out;
-  fs::create_directories(out / "points");
+  create_folder(out / "points");
   write_text(out / "study.toml", read_text(st.file));
   const auto header = header_of(st);
 
@@ -53,11 +53,17 @@ int run_study(const StudyOptions& o) {
   int reused = 0, changed = 0;
   for (size_t i = 0; i < points.size(); ++i) {
     const fs::path pd = out / "points" / points[i].id;
-    if (fs::exists(pd / "row.csv") && fs::exists(pd / "config.toml")) {
+    std::error_code ec;
+    if (fs::exists(pd / "row.csv", ec) && fs::exists(pd / "config.toml", ec)) {
       const std::string identity = resume_identity(read_text(pd / "config.toml"));
       if (!identity.empty() && identity == resume_identity(points[i].config_text)) {
-        Table t = read_table(pd / "row.csv");
-        // A point that could not run (an error) is run again.
+        // A point that could not run (an error), or whose row is damaged (empty, cut short,
+        // another header: e.g. left by an older ramppi or a failed write), is run again.
+        Table t;
+        try {
+          t = read_table(pd / "row.csv");
+        } catch (const std::exception&) {
+        }
         if (t.header == header && t.rows.size() == 1 && t.rows[0].back().rfind("error: ", 0) != 0) {
           rows[i] = t.rows[0];
           ++reused;
@@ -77,13 +83,13 @@ int run_study(const StudyOptions& o) {
     // Each point's config is loaded as a run would load it (plugins, parameters, world), once
     // per point of the first seed: the seeds change nothing else.
     const fs::path tmp = fs::temp_directory_path() / fmt::format("ramppi-dry-run-{}", ::getpid());
-    fs::create_directories(tmp);
+    create_folder(tmp);
     int bad = 0;
     for (size_t i = 0; i < points.size(); ++i) {
       std::string status = rows[i].empty() ? "run " : "done", why;
       if (points[i].seed == st.seeds.front()) {
         const fs::path f = tmp / (points[i].id + ".toml");
-        write_text(f, points[i].config_text);
+        write_text(f, points[i].config_text, false);
         try {
           ControllerConfig cc = load_world_config(f);
           (void)load_simulation_config(f, cc);
@@ -98,7 +104,8 @@ int run_study(const StudyOptions& o) {
       }
       fmt::print("  {} {}  M {} N {}{}\n", status, points[i].id, points[i].samples, points[i].rollouts, why);
     }
-    fs::remove_all(tmp);
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
     if (bad > 0)
       throw ConfigError(fmt::format("{}: {} of the study's points have a config that does not load "
                                     "(marked bad above)", st.file.string(), bad));
@@ -123,63 +130,81 @@ int run_study(const StudyOptions& o) {
   };
   std::vector<Live> live(workers);
   std::atomic<size_t> next{0};
-  std::atomic<int> done{0}, failed{0};
+  std::atomic<int> done{0}, failed{0}, running{workers};
   const auto t_start = clock::now();
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<std::string> errors;
+  // A file of the study that cannot be written (a full disk, a folder that went away) stops the
+  // study: no more points start, the running ones finish, and the first such error is thrown
+  // once every worker has stopped. Points whose config or plugin fails are error rows instead.
+  std::exception_ptr fatal;
 
+  auto run_point = [&](int w, size_t i) {
+    const Point& p = points[i];
+    const fs::path pd = out / "points" / p.id;
+    create_folder(pd);
+    std::error_code ec;
+    fs::remove(pd / "row.csv", ec);
+    if (ec) throw OutputError(pd / "row.csv", ec.value(), "remove the old");
+    write_text(pd / "config.toml", p.config_text);
+    {
+      std::lock_guard lk(mu);
+      live[w] = Live{p.id, {}, true};
+    }
+    const auto t0 = clock::now();
+    RunSummary s;
+    try {
+      s = run_config(pd / "config.toml", pd, {}, [&](const RunSummary& r) {
+        std::lock_guard lk(mu);
+        live[w].s = r;
+      });
+    } catch (const OutputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      s = RunSummary{};
+      s.failed = true;
+      s.failure = fmt::format("error: {}", e.what());
+      std::lock_guard lk(mu);
+      errors.push_back(fmt::format("{}: {}", p.id, e.what()));
+    }
+    const double wall = std::chrono::duration<double>(clock::now() - t0).count();
+    auto row = row_of(p, metrics_of(p, s, wall));
+    const bool error = s.failure.rfind("error: ", 0) == 0;
+    write_text(pd / "row.csv", csv_line(header) + csv_line(row));
+    std::lock_guard lk(mu);
+    rows[i] = row;
+    live[w].active = false;
+    write_results();
+    const int n = ++done;
+    failed += error;
+    if (bar) fmt::print(stderr, "\r\033[K");
+    fmt::print("[{}/{}] {}: {} laps, {} collisions/lap, lap {} s, {:.1f} ms/iteration, {:.0f} s{}\n",
+               n, todo.size(), p.id, s.laps, num(s.collisions_per_lap, 3), num(s.lap_time_mean_s, 3),
+               s.iteration_ms_median, wall, s.failed ? fmt::format(", FAILED: {}", s.failure) : std::string());
+    std::fflush(stdout);
+  };
   auto worker = [&](int w) {
     while (true) {
       const size_t k = next++;
-      if (k >= todo.size()) return;
-      const size_t i = todo[k];
-      const Point& p = points[i];
-      const fs::path pd = out / "points" / p.id;
-      fs::create_directories(pd);
-      fs::remove(pd / "row.csv");
-      write_text(pd / "config.toml", p.config_text);
-      {
-        std::lock_guard lk(mu);
-        live[w] = Live{p.id, {}, true};
-      }
-      const auto t0 = clock::now();
-      RunSummary s;
+      if (k >= todo.size()) break;
       try {
-        s = run_config(pd / "config.toml", pd, {}, [&](const RunSummary& r) {
-          std::lock_guard lk(mu);
-          live[w].s = r;
-        });
-      } catch (const std::exception& e) {
-        s = RunSummary{};
-        s.failed = true;
-        s.failure = fmt::format("error: {}", e.what());
+        run_point(w, todo[k]);
+      } catch (...) {
+        next = todo.size();  // start no more points
         std::lock_guard lk(mu);
-        errors.push_back(fmt::format("{}: {}", p.id, e.what()));
+        live[w].active = false;
+        if (!fatal) fatal = std::current_exception();
       }
-      const double wall = std::chrono::duration<double>(clock::now() - t0).count();
-      auto row = row_of(p, metrics_of(p, s, wall));
-      const bool error = s.failure.rfind("error: ", 0) == 0;
-      write_text(pd / "row.csv", csv_line(header) + csv_line(row));
-      std::lock_guard lk(mu);
-      rows[i] = row;
-      live[w].active = false;
-      write_results();
-      const int n = ++done;
-      failed += error;
-      if (bar) fmt::print(stderr, "\r\033[K");
-      fmt::print("[{}/{}] {}: {} laps, {} collisions/lap, lap {} s, {:.1f} ms/iteration, {:.0f} s{}\n",
-                 n, todo.size(), p.id, s.laps, num(s.collisions_per_lap, 3), num(s.lap_time_mean_s, 3),
-                 s.iteration_ms_median, wall, s.failed ? fmt::format(", FAILED: {}", s.failure) : std::string());
-      std::fflush(stdout);
     }
+    --running;
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < workers; ++w) threads.emplace_back(worker, w);
   if (bar) {
-    while (done < static_cast<int>(todo.size())) {
+    while (running > 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
       std::lock_guard lk(mu);
-      if (done >= static_cast<int>(todo.size())) break;
+      if (running == 0) break;
       std::string run;
       int laps = 0, coll = 0;
       double rate = 0;
@@ -198,6 +223,12 @@ int run_study(const StudyOptions& o) {
   }
   for (auto& t : threads) t.join();
   for (auto& e : errors) fmt::print(stderr, "error in {}\n", e);
+  if (fatal) {
+    fmt::print(stderr, "the study stopped after {} of {} points: a file could not be written; the "
+                       "finished points are kept, and the same command resumes it\n",
+               done.load(), todo.size());
+    std::rethrow_exception(fatal);
+  }
 
   int failures = 0;
   for (auto& r : rows)
