@@ -1,6 +1,11 @@
 // run_study and study_table (study.hpp): the points run in parallel, resumable.
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
 
 #include <algorithm>
 #include <atomic>
@@ -34,6 +39,58 @@ std::string study_table(const fs::path& dir) {
 
 
 
+namespace {
+
+// One study per folder: an exclusive flock on <out>/study.lock, held while the study runs and
+// released by the kernel when the process ends (a kill -9 included). The file holds the
+// holder's pid, for the message of a study that is refused.
+class FolderLock {
+ public:
+  // Throws std::runtime_error when another process holds the lock (unless `try_only`: then
+  // held() says whether this process got it).
+  FolderLock(const fs::path& dir, bool try_only) : file_(dir / "study.lock") {
+    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw OutputError(file_, errno, "create the lock file");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
+      held_ = true;
+      const std::string pid = fmt::format("{}\n", ::getpid());
+      if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size()))
+        throw OutputError(file_, errno);
+      return;
+    }
+    if (errno != EWOULDBLOCK) throw OutputError(file_, errno, "lock");
+    if (try_only) return;
+    throw std::runtime_error(fmt::format(
+        "another study is running into {} ({}; lock file {}): wait for it to finish or stop it, "
+        "or give this one another --out folder",
+        dir.string(), holder(), file_.string()));
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  bool held() const { return held_; }
+  // "pid N" of the holder, as written in the lock file (it writes it right after locking).
+  std::string holder() const {
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      const long pid = n > 0 ? std::strtol(buf, nullptr, 10) : 0;
+      if (pid > 0) return fmt::format("pid {}", pid);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return "pid unknown";
+  }
+
+ private:
+  fs::path file_;
+  int fd_ = -1;
+  bool held_ = false;
+};
+
+}  // namespace
+
 int run_study(const StudyOptions& o) {
   using clock = std::chrono::steady_clock;
   Study st = load_study(o);
@@ -43,7 +100,11 @@ int run_study(const StudyOptions& o) {
                                                 static_cast<int>(points.size())));
   const fs::path out = o.out;
   create_folder(out / "points");
-  write_text(out / "study.toml", read_text(st.file));
+  // A dry run only reads the folder: it goes on beside a running study, and then leaves
+  // study.toml alone.
+  const FolderLock lock(out, o.dry_run);
+  if (lock.held()) write_text(out / "study.toml", read_text(st.file));
+  else fmt::print("note: a study is running into {} ({}); this dry run only reads it\n", out.string(), lock.holder());
   const auto header = header_of(st);
 
   // Resume: a point is done when its row.csv exists and its config.toml is the same config
