@@ -139,12 +139,14 @@ int cmd_bench(const BenchOptions& o) {
   std::vector<double> ms;
   const int total = o.warmup + o.iterations;
   std::vector<float> V_last;  // the last iteration's starting mean sequence, for --probe
+  int degenerate = 0;         // iterations without a finite sample
   for (int i = 0; i < total; ++i) {
     if (!o.probes.empty() && i == total - 1) V_last = c.mean_sequence();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<float> u = c.compute(x);
     const double dt = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (i >= o.warmup) ms.push_back(dt);
+    degenerate += c.degenerate();
   }
   auto q = [&](double f) { return quantile(ms, f); };
   const auto& s = c.config().settings;
@@ -155,6 +157,10 @@ int cmd_bench(const BenchOptions& o) {
   fmt::print("  iteration ms: median {:.4f}  p10 {:.4f}  p90 {:.4f}  min {:.4f}  max {:.4f}  ({:.1f} Hz)\n",
              q(0.5), q(0.1), q(0.9), q(0.0), q(1.0), 1000.0 / q(0.5));
   fmt::print("  setup (plugins loaded, backend built) {:.1f} ms; {}\n", setup_ms, c.backend().info());
+  if (degenerate)
+    fmt::print("  warning: {} of {} iterations were degenerate: no sample had a finite cost (a cost or "
+               "risk plugin returned NaN or inf); the controller followed its previous plan\n",
+               degenerate, total);
   std::vector<Controller> probes;
   if (!o.probes.empty()) probes = run_probes(o, c, V_last, c.iteration() - 1, x);
   if (o.diagnostics) {

@@ -35,10 +35,11 @@ int cmd_run(const RunOptions& o) {
   });
   if (bar) fmt::print(stderr, "\n");
   fmt::print("{}: {} s simulated, {} scored laps, lap {:.3f} +- {:.3f} s, {:.3f} collisions/lap "
-             "({} obstacle entries, {} boundary exits), iteration {:.3f} ms{}{}\n",
+             "({} obstacle entries, {} boundary exits), iteration {:.3f} ms{}{}{}\n",
              o.config, s.sim_time_s, s.laps, s.lap_time_mean_s, s.lap_time_std_s,
              s.collisions_per_lap, s.obstacle_collisions, s.boundary_violations,
              s.iteration_ms_median, s.goal_reached ? fmt::format(", goal reached at {:.2f} s", s.goal_time_s) : "",
+             s.degenerate_iterations ? fmt::format(", {} degenerate iterations", s.degenerate_iterations) : "",
              s.failed ? ", FAILED: " + s.failure : "");
   fmt::print("wrote {0}/summary.json, {0}/log.csv and {0}/world.json\n", o.out);
   return s.failed ? 5 : 0;

@@ -327,8 +327,15 @@ class CudaBackend final : public Backend {
     out.degenerate = !(total > 0.f);
     for (float& w : out.weights) w = total > 0.f ? w / total : 0.f;
     out.penalised = 0;
-    for (int m = 0; m < M; ++m) out.penalised += set_.N > 0 && out.risk[m] > set_.bound;
+    out.nonfinite = 0;
+    for (int m = 0; m < M; ++m) {
+      out.penalised += set_.N > 0 && out.risk[m] > set_.bound;
+      out.nonfinite += !std::isfinite(out.total_cost[m]);
+    }
   }
+
+  // The finalize kernel writes sum w = 0 for a degenerate iteration (h_out_ is mapped back).
+  bool degenerate() const override { return !(h_out_[1] > 0.f); }
 
  private:
   void enqueue(bool events) {

@@ -114,9 +114,15 @@ class CpuBackend final : public Backend {
     d.controls = U_;
     d.min_cost = beta_;
     d.penalised = 0;
-    for (int m = 0; m < M_; ++m) d.penalised += N_ > 0 && rho_[m] > c_.risk.bound;
+    d.nonfinite = 0;
+    for (int m = 0; m < M_; ++m) {
+      d.penalised += N_ > 0 && rho_[m] > c_.risk.bound;
+      d.nonfinite += !std::isfinite(St_[m]);
+    }
     d.degenerate = degenerate_;
   }
+
+  bool degenerate() const override { return degenerate_; }
 
  private:
   // Lines 4-9: eps^m_k = chol(Sigma) z, u = v + eps (first (1 - eta) M samples) or eps,
@@ -226,6 +232,7 @@ class CpuBackend final : public Backend {
     for (int m = 0; m < M_; ++m) beta_ = std::min(beta_, St_[m]);
     degenerate_ = !std::isfinite(beta_);
     if (degenerate_) {
+      // No finite sample: the fallback keeps V (the last plan, already shifted) as V+.
       std::fill(w_.begin(), w_.end(), 0.f);
       Vplus_ = V_;
     } else {

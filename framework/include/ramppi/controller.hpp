@@ -24,7 +24,12 @@ struct Diagnostics {
   std::vector<float> controls;       // U^m, the clamped sampled sequences, [M][K][nu]
   float min_cost = 0;                // beta~
   int penalised = 0;                 // samples with rho_m > C_u
-  bool degenerate = false;           // no finite cost: V was kept, control held
+  int nonfinite = 0;                 // samples whose S~_m is not finite (NaN/inf): weight 0
+  // No sample was finite (nonfinite == M): the weights are all 0 and the safe fallback runs:
+  // V+ = V, the previous mean sequence as the last shift left it (the last good plan advanced
+  // by one step, its last control repeated), and u0 = its first control. RunSummary counts
+  // such iterations (degenerate_iterations) and fails a run past a fraction of them.
+  bool degenerate = false;
 };
 
 // A pipeline implementation (CPU threads, CUDA). Owns the mean sequence V.
@@ -38,6 +43,8 @@ class Backend {
   virtual void iterate(std::span<const float> x0, unsigned iteration, std::span<float> u0) = 0;
   // Copies the last iteration's diagnostics (may cost a device-to-host transfer).
   virtual void diagnostics(Diagnostics& out) = 0;
+  // Whether the last iteration was degenerate (Diagnostics::degenerate), without a transfer.
+  virtual bool degenerate() const = 0;
   virtual std::string name() const = 0;
   // One line about the backend (device, compile time), for bench and logs.
   virtual std::string info() const { return name(); }
@@ -66,7 +73,10 @@ class Controller {
   ~Controller();
 
   // Runs one iteration at state x (state_dim values) and returns the control to apply.
-  // Throws std::invalid_argument for a wrong size or a non-finite state.
+  // Throws std::invalid_argument for a wrong size or a non-finite state, and PluginError when
+  // a plugin fails (the iteration is then as if not run: V and iteration() are unchanged).
+  // When no sample's cost is finite the iteration is degenerate (see Diagnostics::degenerate):
+  // no exception, the fallback control is returned and degenerate() is true.
   std::vector<float> compute(std::span<const float> x);
   // Back to the initial mean sequence and iteration 0 (same random numbers as a fresh start).
   void reset();
@@ -80,6 +90,8 @@ class Controller {
   std::vector<float> mean_sequence() const { return backend_->mean_sequence(); }
 
   const Diagnostics& diagnostics();  // of the last compute()
+  // Whether the last compute() was degenerate (no sample finite), cheap on every backend.
+  bool degenerate() const { return backend_->degenerate(); }
   const ControllerConfig& config() const { return *config_; }
   int state_dim() const { return config_->state_dim(); }
   int control_dim() const { return config_->control_dim(); }

@@ -39,6 +39,15 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
   const long long max_steps = std::llround(r.duration_s / p.dt_s);
 
   std::vector<float> iter_ms;
+  // The most iterations this run can have, for failing early on degenerate iterations.
+  const long long max_iterations = (max_steps + steps_per_control - 1) / steps_per_control;
+  bool degenerate_failed = false;
+  auto degenerate_failure = [&] {
+    return fmt::format("{} of {} controller iterations were degenerate (no sample had a finite cost: "
+                       "a cost or risk plugin returned NaN or inf), more than the allowed fraction {}; "
+                       "in those the controller followed its previous plan",
+                       s.degenerate_iterations, s.iterations, r.max_degenerate_fraction);
+  };
   bool in_obs = false, off = false;
   float s_prev = track ? track->exact(x[0], x[1]).s : 0.f;
   const float max_ds = r.max_progress_speed_mps * p.dt_s;
@@ -61,6 +70,13 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       u = controller_.compute(x);
       iter_ms.push_back(std::chrono::duration<float, std::milli>(clock::now() - t0).count());
       ++s.iterations;
+      if (controller_.degenerate() &&
+          ++s.degenerate_iterations > r.max_degenerate_fraction * static_cast<double>(max_iterations)) {
+        s.failed = degenerate_failed = true;
+        s.failure = degenerate_failure();
+        s.sim_time_s = t;
+        break;
+      }
     }
     if (p.disturbed)
       p.disturbance.noise.sample_noise(nx, 1, p.seed, kRngPlant, static_cast<unsigned>(step), 0,
@@ -176,6 +192,11 @@ RunSummary Simulator::run(const std::function<void(const StepRecord&)>& log,
       progress(s);
     }
   }
+  if (!degenerate_failed && s.iterations > 0 &&
+      s.degenerate_iterations > r.max_degenerate_fraction * static_cast<double>(s.iterations)) {
+    s.failure = s.failed ? fmt::format("{} (and: {})", degenerate_failure(), s.failure) : degenerate_failure();
+    s.failed = true;
+  }
   if (r.laps > 0 && track && s.laps < r.laps && !s.failed) {
     s.failed = true;
     s.failure = fmt::format("only {} of {} laps in {} s{}", s.laps, r.laps, r.duration_s,
@@ -258,6 +279,7 @@ std::string summary_json(const RunSummary& s, const std::string& config_file) {
   add("failure", fmt::format("\"{}\"", esc(s.failure)));
   add("sim_time_s", f(s.sim_time_s, 3));
   add("iterations", std::to_string(s.iterations));
+  add("degenerate_iterations", std::to_string(s.degenerate_iterations));
   add("iteration_ms_median", f(s.iteration_ms_median, 4));
   add("iteration_ms_p90", f(s.iteration_ms_p90, 4));
   add("iteration_ms_mean", f(s.iteration_ms_mean, 4));

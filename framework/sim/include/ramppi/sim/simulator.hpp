@@ -27,8 +27,9 @@
 //     and the time spent inside / outside; per lap = scored collisions / scored laps driven
 //     (valid + invalid);
 //   - failures end the run cleanly: no progress (stall_min_progress_m in stall_timeout_s),
-//     further than max_off_track_m outside the walls, a non-finite state, or too few laps in
-//     duration_s.
+//     further than max_off_track_m outside the walls, a non-finite state, too few laps in
+//     duration_s, or more than max_degenerate_fraction of the controller iterations
+//     degenerate (no sample with a finite cost: a cost or risk plugin returning NaN or inf).
 #pragma once
 #include <filesystem>
 #include <functional>
@@ -64,6 +65,12 @@ struct RunSettings {
   float line_margin_m = 0.2f;       // a valid lap ends at most this far outside the walls
   float max_off_track_m = 0.5f;     // failure when further than this outside the walls
   int log_every = 1;                // write every n-th plant step to log.csv
+  // FALLBACK SETTING (issue 20), not read from config files yet: the run fails when more than
+  // this fraction of its controller iterations is degenerate (no sample finite; the controller
+  // then follows its previous plan, see Diagnostics::degenerate). It fails as soon as the
+  // count exceeds this fraction of the iterations the run can have at most, else at the end
+  // over the iterations it had. 1 = never fail for this.
+  float max_degenerate_fraction = 0.05f;
 };
 
 struct SimulationConfig {
@@ -99,6 +106,7 @@ struct RunSummary {
   std::string failure;               // why the run ended early
   float sim_time_s = 0;
   int iterations = 0;
+  int degenerate_iterations = 0;     // iterations without a finite sample (fallback: last plan)
   float iteration_ms_median = 0, iteration_ms_p90 = 0, iteration_ms_mean = 0;
   float min_obstacle_clearance_m = 0;  // min over time of (distance to obstacle - radius)
 };
