@@ -45,7 +45,8 @@ class PluginInstance {
   template <class P>
   P& as() { return *reinterpret_cast<P*>(params_.data()); }
 
-  // Convenience calls for one-off use (tests, tools); the backends call the ops directly.
+  // Convenience calls for one-off use (tests, tools); the backends call the ops directly (and
+  // pass their status to check_status). These throw PluginError when the plugin fails.
   float risk(const float* values, const float* peaks, int n) const;
   void sample_noise(int dim, int count, unsigned long long seed, unsigned purpose,
                     unsigned iteration, unsigned sample, unsigned rollout0, unsigned step,
@@ -60,6 +61,15 @@ class PluginInstance {
 
 std::vector<std::filesystem::path> default_plugin_search_path();
 
+// What a plugin operation returned: nothing when it succeeded, else throws PluginError
+// (OpFailed) "<kind> plugin '<name>' (<file>) failed in <op>: <message>".
+[[noreturn]] void throw_plugin_failure(const PluginInstance& plugin, const char* op,
+                                       PluginStatus status);
+inline void check_status(PluginStatus status, const PluginInstance& plugin, const char* op) {
+  if (status) [[unlikely]]
+    throw_plugin_failure(plugin, op, status);
+}
+
 class PluginHost {
  public:
   explicit PluginHost(std::vector<std::filesystem::path> search_path = default_plugin_search_path());
@@ -73,11 +83,14 @@ class PluginHost {
 
   // Throws PluginError (NotFound, LoadFailed, NoDescriptor, AbiMismatch, WrongKind).
   const LoadedPlugin& load(std::string_view name, PluginKind expected);
-  // Loads a plugin file by path without a kind check (used by discover()).
+  // Loads a plugin file by path without a kind check (used by discover()). The file must be a
+  // complete ELF shared object for this machine (checked before dlopen: PluginError LoadFailed
+  // saying what the file is: unreadable, empty, not ELF, truncated, another type or machine).
   const LoadedPlugin& load_file(const std::filesystem::path& file);
 
   // Every plugin file on the search path (first occurrence of each name wins), and the
-  // files that failed to load with their messages.
+  // files that failed to load with their messages (a failure that comes before a good file of
+  // the same name says so: configs get the failure).
   struct Discovery {
     std::vector<const LoadedPlugin*> plugins;
     std::vector<std::pair<std::filesystem::path, std::string>> failures;
