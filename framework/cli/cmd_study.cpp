@@ -11,6 +11,7 @@
 #include "ramppi/sim/world.hpp"
 #include "commands.hpp"
 #include "ramppi/config.hpp"
+#include "ramppi/error.hpp"
 #include "ramppi/study/study.hpp"
 
 namespace fs = std::filesystem;
@@ -93,16 +94,48 @@ int cmd_plot(const std::string& dir) {
   return 0;
 }
 
+namespace {
+
+void draw_plots(const StudyCliOptions& o, const std::string& dir) {
+  if (o.no_plot) return;
+  if (find_python().empty())
+    fmt::print("no plots: no python3 with matplotlib (Debian's python3-matplotlib)\n");
+  else if (cmd_plot(dir) != 0)
+    fmt::print(stderr, "warning: the plots failed; the results are in {}\n", dir);
+}
+
+}  // namespace
+
 int cmd_study(const StudyCliOptions& o) {
-  const StudyOptions& so = o.study;
-  const int errors = run_study(so);
-  if (so.dry_run) return 0;
-  if (!o.no_plot) {
-    if (find_python().empty())
-      fmt::print("no plots: no python3 with matplotlib (Debian's python3-matplotlib)\n");
-    else if (cmd_plot(so.out.string()) != 0)
-      fmt::print(stderr, "warning: the plots failed; the results are in {}\n", so.out.string());
+  StudyOptions so = o.study;
+  const bool by_dir = !o.run_point.empty() || !o.collect.empty() || !o.status.empty();
+  if (by_dir) {
+    // These work on a folder whose points are fixed; the study file is not read again.
+    if (!so.file.empty() || !so.out.empty())
+      throw ConfigError("--run-point, --collect and --status take the study's folder (DIR), not a "
+                        "study file or --out");
+    if (!o.run_point.empty()) {
+      const std::vector<std::string> ids(o.run_point.begin() + 1, o.run_point.end());
+      return run_study_points(o.run_point.front(), ids, so.quiet) ? 1 : 0;
+    }
+    if (!o.status.empty()) return print_study_status(o.status);
+    const int missing = collect_study(o.collect);
+    draw_plots(o, o.collect);
+    return missing ? 1 : 0;
   }
+  if (so.file.empty()) throw ConfigError("ramppi study: give a study file (or --run-point, --collect, --status DIR)");
+  if (so.out.empty()) throw ConfigError("ramppi study: --out DIR is required");
+  so.executor = o.executor == "slurm" ? ExecutorKind::slurm : ExecutorKind::local;
+  if (so.executor == ExecutorKind::local && !o.slurm_only.empty())
+    throw ConfigError(fmt::format("{}: an option of --executor slurm", o.slurm_only.front()));
+  if (so.executor == ExecutorKind::slurm && !so.gpus.empty())
+    throw ConfigError("--gpus is for --executor local; with slurm each task gets --gpus-per-run GPUs "
+                      "from Slurm and uses them");
+  if (so.executor == ExecutorKind::slurm && so.workers > 0)
+    throw ConfigError("--workers is for --executor local; with slurm, --max-parallel limits the tasks at once");
+  const int errors = run_study(so);
+  if (so.dry_run || so.executor != ExecutorKind::local) return 0;
+  draw_plots(o, so.out.string());
   return errors ? 1 : 0;
 }
 

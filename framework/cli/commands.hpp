@@ -46,6 +46,10 @@ int cmd_bench(const BenchOptions& o);
 struct StudyCliOptions {
   StudyOptions study;  // the options run_study takes, bound to the command line directly
   bool no_plot = false;
+  std::string executor = "local";
+  std::vector<std::string> run_point;  // --run-point DIR ID...
+  std::string collect, status;         // --collect DIR, --status DIR
+  std::vector<std::string> slurm_only; // the Slurm options given (an error with --executor local)
 };
 int cmd_study(const StudyCliOptions& o);
 int cmd_plot(const std::string& dir);

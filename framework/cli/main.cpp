@@ -81,18 +81,64 @@ int main(int argc, char** argv) {
 
   StudyCliOptions so;
   auto* study = app.add_subcommand(
-      "study", "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots");
+      "study", "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots. "
+               "Also: --run-point, --collect, --status (docs/studies.md)");
   ramppi::StudyOptions& sto = so.study;
-  study->add_option("study", sto.file, "Study file (TOML, docs/studies.md)")->required();
-  study->add_option("--out", sto.out, "Output folder (points already finished there are kept)")->required();
-  study->add_option("--workers", sto.workers, "Runs at once (default: the study's, else all cores)")
+  ramppi::SlurmOptions& sl = sto.slurm;
+  study->add_option("study", sto.file, "Study file (TOML, docs/studies.md)");
+  study->add_option("--out", sto.out, "Output folder (points already finished there are kept)");
+  study->add_option("--executor", so.executor, "Who runs the points: local (this process, the default) or "
+                    "slurm (an sbatch job array and a collect job)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  study->add_option("--workers", sto.workers, "Runs at once (default: the study's, else all cores; "
+                    "with --gpus, one per GPU)")
       ->check(whole_at_least(1));
+  study->add_option("--gpus", sto.gpus, "Local: the CUDA devices to place the runs on, 0,1,2,3 or all; "
+                    "each run gets the device with the fewest runs at its start (controller.cuda.device)");
   study->add_option("--laps", sto.laps, "Override the study's laps")->check(whole_at_least(1));
   study->add_option("--seeds", sto.seeds, "Override the study's seeds")->delimiter(',');
   study->add_option("--set", sto.sets, "key=value override for every point (e.g. controller.backend=cuda)");
-  study->add_flag("--dry-run", sto.dry_run, "List the points and check that each point's config loads; run nothing");
+  study->add_flag("--allow-changed", sto.allow_changed,
+                  "Where --out holds points fixed from another version of the study (a changed config, "
+                  "points added or gone), fix the points again: those with another config run again");
+  study->add_flag("--dry-run", sto.dry_run, "List the points and check that each point's config loads "
+                  "(slurm: print the scripts); run and write nothing");
   study->add_flag("--no-plot", so.no_plot, "Do not draw the plots at the end");
   study->add_flag("--quiet", sto.quiet, "No progress line");
+  auto slurm_opt = [&](CLI::Option* opt) {
+    opt->group("Slurm (--executor slurm)")->each([&so, name = opt->get_name()](const std::string&) {
+      so.slurm_only.push_back(name);
+    });
+    return opt;
+  };
+  slurm_opt(study->add_option("--partition", sl.partition, "The partition of the array tasks"));
+  slurm_opt(study->add_option("--time", sl.time, "The time limit of each array task (e.g. 01:00:00)"));
+  slurm_opt(study->add_option("--gpus-per-run", sl.gpus_per_run,
+                              "GPUs per task (--gres=gpu:N); default 1 where the points use CUDA, else 0"))
+      ->check(CLI::Range(0, 64));
+  slurm_opt(study->add_option("--cpus-per-run", sl.cpus_per_run,
+                              "CPUs per task (--cpus-per-task) and each point's controller.threads"))
+      ->check(whole_at_least(1));
+  slurm_opt(study->add_option("--max-parallel", sl.max_parallel, "Array tasks at once (--array=...%K)"))
+      ->check(whole_at_least(1));
+  slurm_opt(study->add_option("--points-per-task", sl.points_per_task,
+                              "Points each array task runs one after the other (for short points)"))
+      ->check(whole_at_least(1));
+  slurm_opt(study->add_option("--sbatch-arg", sl.sbatch_args,
+                              "One more #SBATCH line for the jobs, e.g. --sbatch-arg=--account=abc "
+                              "(repeatable)"));
+  auto* run_point = study->add_option("--run-point", so.run_point,
+                                      "DIR ID...: run these points of the study fixed in DIR (what an "
+                                      "array task runs)")
+                        ->expected(2, -1)->group("Points of a fixed study");
+  auto* collect = study->add_option("--collect", so.collect,
+                                    "DIR: write results.csv, aggregate.csv and the plots from the "
+                                    "finished points")->group("Points of a fixed study");
+  auto* status = study->add_option("--status", so.status,
+                                   "DIR: the points done, running, failed, pending")
+                     ->group("Points of a fixed study");
+  run_point->excludes(collect)->excludes(status);
+  collect->excludes(status);
 
   bool schema = false;
   auto* config = app.add_subcommand("config", "The settings every config table declares (key, type, unit, range, default, meaning)");

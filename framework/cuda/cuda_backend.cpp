@@ -91,7 +91,13 @@ class CudaBackend final : public Backend {
     const Driver& d = driver();  // the first call opens libcuda.so.1 and runs cuInit
     const auto t_init = std::chrono::steady_clock::now();
     init_ms_ = std::chrono::duration<double, std::milli>(t_init - t0).count();
-    RAMPPI_CU(d.cuDeviceGet(&dev_, 0));
+    int devices = 0;
+    RAMPPI_CU(d.cuDeviceGetCount(&devices));
+    if (c.settings.cuda.device >= devices)
+      throw BackendError(fmt::format("controller.cuda.device = {}: this process sees {} CUDA device{} "
+                                     "(0 to {}; CUDA_VISIBLE_DEVICES and a Slurm allocation choose them)",
+                                     c.settings.cuda.device, devices, devices == 1 ? "" : "s", devices - 1));
+    RAMPPI_CU(d.cuDeviceGet(&dev_, c.settings.cuda.device));
     int major = 0, minor = 0, smem_optin = 0;
     RAMPPI_CU(d.cuDeviceGetAttribute(&major, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MAJOR, dev_));
     RAMPPI_CU(d.cuDeviceGetAttribute(&minor, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MINOR, dev_));
@@ -234,6 +240,8 @@ class CudaBackend final : public Backend {
 
   ~CudaBackend() override {
     const Driver& d = driver();
+    // This device's context for the frees below (a thread may have run another device's since).
+    if (ctx_) d.cuCtxSetCurrent(ctx_);
     if (stream_) d.cuStreamDestroy(stream_);
     if (h_in_) d.cuMemFreeHost(h_in_);
     if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
@@ -265,11 +273,13 @@ class CudaBackend final : public Backend {
   }
 
   void reset(std::span<const float> v) override {
+    RAMPPI_CU(driver().cuCtxSetCurrent(ctx_));
     RAMPPI_CU(driver().cuMemcpyHtoD(d_V_.get(), v.data(), v.size() * 4));
   }
 
   std::vector<float> mean_sequence() const override {  // the kernel shifted d_V_ already
     std::vector<float> v(static_cast<size_t>(set_.K) * c_.control_dim());
+    RAMPPI_CU(driver().cuCtxSetCurrent(ctx_));
     RAMPPI_CU(driver().cuMemcpyDtoH(v.data(), d_V_.get(), v.size() * 4));
     return v;
   }

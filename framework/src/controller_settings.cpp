@@ -150,7 +150,11 @@ const Settings<CudaSettings>& cuda_settings() {
           .text("extra_flags", &C::extra_flags,
                 "more NVRTC options, space-separated (e.g. \"--ftz=true --prec-div=false\"); "
                 "part of the kernel cache key")
-          .flag("profile", &C::profile, "time each kernel with CUDA events (bench prints them)");
+          .flag("profile", &C::profile, "time each kernel with CUDA events (bench prints them)")
+          .integer("device", &C::device, "",
+                   "the CUDA device the controller runs on: its index among the visible devices "
+                   "(CUDA_VISIBLE_DEVICES, a Slurm allocation); `ramppi study --gpus` sets it per run",
+                   closed(0, 1023));
   return table;
 }
 

@@ -210,9 +210,16 @@ mppi = { risk = false }
   INFO(workers.out);
   CHECK(workers.out.find("4 done before, 0 to run") != std::string::npos);
 
-  // A changed point config is a new point: only the changed points run.
+  // The points are fixed in the folder: a changed study is refused, unless --allow-changed
+  // (then only the changed points run).
   std::ofstream(d / "tiny.toml", std::ios::app) << "[set]\n\"controller.lambda\" = 0.6\n";
-  const Result changed = sh(cmd + " --no-plot --seeds 1");
+  const Result refused = sh(cmd + " --no-plot --seeds 1");
+  INFO(refused.out);
+  CHECK(refused.code == 2);
+  CHECK(refused.out.find("2 points with another config") != std::string::npos);
+  CHECK(refused.out.find("2 points in the folder but not in the study") != std::string::npos);
+  CHECK(slurp(d / "out" / "results.csv") == csv);
+  const Result changed = sh(cmd + " --no-plot --seeds 1 --allow-changed");
   INFO(changed.out);
   CHECK(changed.out.find("2 to run (2 with a changed config)") != std::string::npos);
 

@@ -47,6 +47,7 @@ struct CudaSettings {
   int max_registers = 0;                  // --maxrregcount; 0 = the compiler's choice
   std::string extra_flags;                // more NVRTC options, space-separated
   bool profile = false;                   // time each kernel with CUDA events
+  int device = 0;                         // the CUDA device (index among the visible ones)
 };
 
 // Algorithm 1's parameters.

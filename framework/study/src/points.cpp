@@ -37,6 +37,7 @@ std::vector<Point> make_points(const Study& st) {
   absolutize(base, fs::absolute(st.base).parent_path());
   const int hw = std::max(1u, std::thread::hardware_concurrency());
   const int workers = st.workers > 0 ? st.workers : hw;
+  const int threads = st.threads > 0 ? st.threads : std::max(1, hw / workers);
   std::vector<Point> points;
   std::set<std::string> seen;
   std::vector<size_t> idx(st.axes.size(), 0);
@@ -44,7 +45,7 @@ std::vector<Point> make_points(const Study& st) {
   while (true) {
     for (long long seed : st.seeds) {
       toml::table doc = base;
-      set_path(doc, "controller.threads", toml::value<int64_t>(std::max(1, hw / workers)), where);
+      set_path(doc, "controller.threads", toml::value<int64_t>(threads), where);
       // The study's laps first: [set], the axes and --set may still override run.*.
       if (st.laps > 0) {
         set_path(doc, "run.laps", toml::value<int64_t>(st.laps), where);
@@ -105,6 +106,7 @@ std::vector<Point> make_points(const Study& st) {
       id += fmt::format("{}seed-{}", id.empty() ? "" : "_", seed);
       if (!seen.insert(id).second) continue;  // an MPPI point shared by several risk settings
       p.id = id;
+      if (auto* b = get_path(doc, "controller.backend"); b && b->as_string()) p.cuda = b->as_string()->get() == "cuda";
       std::ostringstream os;
       os << "# ramppi study point " << id << " (from " << fs::absolute(st.file).string() << ")\n"
          << doc << "\n";

@@ -49,6 +49,7 @@ RunSummary run_config(const fs::path& config, const fs::path& out, const RunFile
                       const RunProgress& progress) {
   ControllerConfig cc = load_world_config(config);
   if (files.threads >= 0) cc.settings.threads = files.threads;
+  if (files.cuda_device >= 0) cc.settings.cuda.device = files.cuda_device;
   SimulationConfig sc = load_simulation_config(config, cc);
   Controller controller(std::move(cc));
   return run_to_folder(controller, sc, config.string(), out, files.write_log, progress);

@@ -1,24 +1,12 @@
-// run_study and study_table (study.hpp): the points run in parallel, resumable.
+// run_study, run_study_points, collect_study and study_table (study.hpp): the points fixed in
+// DIR, run by an executor (local or Slurm), gathered into results.csv and the aggregate.
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <cmath>
-#include <fstream>
-#include <map>
-#include <mutex>
-#include <set>
-#include <thread>
 
-#include "ramppi/sim/world.hpp"
-#include "ramppi/config_reader.hpp"
-#include "ramppi/controller.hpp"
 #include "ramppi/error.hpp"
 #include "ramppi/sim/text_files.hpp"
-#include "ramppi/study/run_writer.hpp"
-#include "study_model.hpp"
+#include "study_dir.hpp"
 
 namespace ramppi {
 
@@ -32,189 +20,83 @@ std::string study_table(const fs::path& dir) {
   return format_table(ag);
 }
 
-
-
 int run_study(const StudyOptions& o) {
-  using clock = std::chrono::steady_clock;
-  Study st = load_study(o);
-  std::vector<Point> points = make_points(st);
-  const int hw = std::max(1u, std::thread::hardware_concurrency());
-  const int workers = std::max(1, std::min<int>(st.workers > 0 ? st.workers : hw,
-                                                static_cast<int>(points.size())));
-  const fs::path out = o.out;
-  fs::create_directories(out / "points");
-  write_text(out / "study.toml", read_text(st.file));
-  const auto header = header_of(st);
+  // (One study command per folder: a lock on o.out wraps what follows.)
+  std::unique_ptr<Executor> ex =
+      o.executor == ExecutorKind::slurm ? make_slurm_executor() : make_local_executor();
+  if (!o.dry_run) ex->check_folder(o);
+  Prepared pr = prepare_study(o, ex->threads_per_point(o), !o.dry_run);
+  const int errors = ex->execute(pr, o);
+  if (o.dry_run || o.executor != ExecutorKind::local) return errors;
+  (void)collect_study(o.out);
+  return errors;
+}
 
-  // Resume: a point is done when its row.csv exists and its config.toml is the same config
-  // (resume_identity: the comment line and controller.threads do not count).
-  std::vector<std::vector<std::string>> rows(points.size());
-  std::vector<size_t> todo;
-  int reused = 0, changed = 0;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const fs::path pd = out / "points" / points[i].id;
-    if (fs::exists(pd / "row.csv") && fs::exists(pd / "config.toml")) {
-      const std::string identity = resume_identity(read_text(pd / "config.toml"));
-      if (!identity.empty() && identity == resume_identity(points[i].config_text)) {
-        Table t = read_table(pd / "row.csv");
-        // A point that could not run (an error) is run again.
-        if (t.header == header && t.rows.size() == 1 && t.rows[0].back().rfind("error: ", 0) != 0) {
-          rows[i] = t.rows[0];
-          ++reused;
-          continue;
-        }
-      } else {
-        ++changed;
-      }
-    }
-    todo.push_back(i);
+int run_study_points(const fs::path& dir, const std::vector<std::string>& ids, bool quiet) {
+  const FixedStudy f = read_manifest(dir);
+  std::vector<size_t> which;
+  for (const auto& id : ids) {
+    const int i = f.index_of(id);
+    if (i < 0)
+      throw ConfigError(fmt::format("{}: no point {} (the points are those of {}/manifest.toml)",
+                                    dir.string(), id, dir.string()));
+    which.push_back(static_cast<size_t>(i));
   }
-  fmt::print("study {}: {} points ({} axes x {} seeds), {} done before, {} to run{}, {} workers\n",
-             st.file.string(), points.size(), st.axes.size(), st.seeds.size(), reused, todo.size(),
-             changed ? fmt::format(" ({} with a changed config)", changed) : "", workers);
-  std::fflush(stdout);
-  if (o.dry_run) {
-    // Each point's config is loaded as a run would load it (plugins, parameters, world), once
-    // per point of the first seed: the seeds change nothing else.
-    const fs::path tmp = fs::temp_directory_path() / fmt::format("ramppi-dry-run-{}", ::getpid());
-    fs::create_directories(tmp);
-    int bad = 0;
-    for (size_t i = 0; i < points.size(); ++i) {
-      std::string status = rows[i].empty() ? "run " : "done", why;
-      if (points[i].seed == st.seeds.front()) {
-        const fs::path f = tmp / (points[i].id + ".toml");
-        write_text(f, points[i].config_text);
-        try {
-          ControllerConfig cc = load_world_config(f);
-          (void)load_simulation_config(f, cc);
-        } catch (const std::exception& e) {
-          status = "bad ";
-          why = e.what();
-          for (size_t at; (at = why.find(f.string())) != std::string::npos;)
-            why.replace(at, f.string().size(), "the point's config");
-          why = ": " + why;
-          ++bad;
-        }
-      }
-      fmt::print("  {} {}  M {} N {}{}\n", status, points[i].id, points[i].samples, points[i].rollouts, why);
+  int errors = 0;
+  for (size_t i : which) {
+    const PointRun run = run_point(f, i);
+    const RunSummary& s = run.summary;
+    if (!run.ran) {
+      if (!quiet) fmt::print("{}: finished already, left as it is\n", f.points[i].id);
+    } else if (run.error) {
+      ++errors;
+      fmt::print(stderr, "error in {}: {}\n", f.points[i].id, run.message);
+    } else if (!quiet) {
+      fmt::print("{}: {} laps, {} collisions/lap, lap {} s, {:.1f} ms/iteration, {:.0f} s{}\n",
+                 f.points[i].id, s.laps, num(s.collisions_per_lap, 3), num(s.lap_time_mean_s, 3),
+                 s.iteration_ms_median, run.wall_s,
+                 s.failed ? fmt::format(", FAILED: {}", s.failure) : std::string());
     }
-    fs::remove_all(tmp);
-    if (bad > 0)
-      throw ConfigError(fmt::format("{}: {} of the study's points have a config that does not load "
-                                    "(marked bad above)", st.file.string(), bad));
-    return 0;
+    std::fflush(stdout);
   }
+  return errors;
+}
 
-  std::mutex mu;
-  auto write_results = [&] {  // under mu
-    std::string text = csv_line(header);
-    for (auto& r : rows)
-      if (!r.empty()) text += csv_line(r);
-    write_text(out / "results.csv", text);
-  };
-  {
-    std::lock_guard lk(mu);
-    write_results();
-  }
-  struct Live {
-    std::string id;
-    RunSummary s;
-    bool active = false;
-  };
-  std::vector<Live> live(workers);
-  std::atomic<size_t> next{0};
-  std::atomic<int> done{0}, failed{0};
-  const auto t_start = clock::now();
-  const bool bar = !o.quiet && isatty(STDERR_FILENO);
-  std::vector<std::string> errors;
-
-  auto worker = [&](int w) {
-    while (true) {
-      const size_t k = next++;
-      if (k >= todo.size()) return;
-      const size_t i = todo[k];
-      const Point& p = points[i];
-      const fs::path pd = out / "points" / p.id;
-      fs::create_directories(pd);
-      fs::remove(pd / "row.csv");
-      write_text(pd / "config.toml", p.config_text);
-      {
-        std::lock_guard lk(mu);
-        live[w] = Live{p.id, {}, true};
-      }
-      const auto t0 = clock::now();
-      RunSummary s;
-      try {
-        s = run_config(pd / "config.toml", pd, {}, [&](const RunSummary& r) {
-          std::lock_guard lk(mu);
-          live[w].s = r;
-        });
-      } catch (const std::exception& e) {
-        s = RunSummary{};
-        s.failed = true;
-        s.failure = fmt::format("error: {}", e.what());
-        std::lock_guard lk(mu);
-        errors.push_back(fmt::format("{}: {}", p.id, e.what()));
-      }
-      const double wall = std::chrono::duration<double>(clock::now() - t0).count();
-      auto row = row_of(p, metrics_of(p, s, wall));
-      const bool error = s.failure.rfind("error: ", 0) == 0;
-      write_text(pd / "row.csv", csv_line(header) + csv_line(row));
-      std::lock_guard lk(mu);
-      rows[i] = row;
-      live[w].active = false;
-      write_results();
-      const int n = ++done;
-      failed += error;
-      if (bar) fmt::print(stderr, "\r\033[K");
-      fmt::print("[{}/{}] {}: {} laps, {} collisions/lap, lap {} s, {:.1f} ms/iteration, {:.0f} s{}\n",
-                 n, todo.size(), p.id, s.laps, num(s.collisions_per_lap, 3), num(s.lap_time_mean_s, 3),
-                 s.iteration_ms_median, wall, s.failed ? fmt::format(", FAILED: {}", s.failure) : std::string());
-      std::fflush(stdout);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < workers; ++w) threads.emplace_back(worker, w);
-  if (bar) {
-    while (done < static_cast<int>(todo.size())) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      std::lock_guard lk(mu);
-      if (done >= static_cast<int>(todo.size())) break;
-      std::string run;
-      int laps = 0, coll = 0;
-      double rate = 0;
-      for (auto& l : live)
-        if (l.active) {
-          laps += l.s.laps;
-          coll += l.s.obstacle_collisions + l.s.boundary_violations;
-          if (l.s.iteration_ms_median > 0) rate += 1000.0 / l.s.iteration_ms_median;
-        }
-      const double el = std::chrono::duration<double>(clock::now() - t_start).count();
-      const int filled = static_cast<int>(30.0 * done / std::max<size_t>(1, todo.size()));
-      fmt::print(stderr, "\r\033[K[{:<30}] {}/{} points  running: {} laps, {} collisions  {:.0f} it/s  {:.0f} s",
-                 std::string(filled, '#'), done.load(), todo.size(), laps, coll, rate, el);
-    }
-    fmt::print(stderr, "\r\033[K");
-  }
-  for (auto& t : threads) t.join();
-  for (auto& e : errors) fmt::print(stderr, "error in {}\n", e);
-
-  int failures = 0;
-  for (auto& r : rows)
-    if (!r.empty() && r[header.size() - 2] == "true") ++failures;
-  if (failures)
-    fmt::print("{} of {} runs failed (see the failure column of results.csv)\n", failures, rows.size());
+int collect_study(const fs::path& dir) {
+  const FixedStudy f = read_manifest(dir);
   Table t;
-  t.header = header;
-  for (auto& r : rows)
-    if (!r.empty()) t.rows.push_back(r);
+  t.header = f.header;
+  int missing = 0, errors = 0, edited = 0;
+  for (size_t i = 0; i < f.points.size(); ++i) {
+    const RowFile r = read_row(f, i);
+    if (r.present && !r.config_ok) ++edited;
+    if (!r.present || !r.config_ok) {
+      ++missing;
+      continue;
+    }
+    errors += r.error;
+    t.rows.push_back(r.row);
+  }
+  write_text(dir / "results.csv", results_text(t.header, t.rows));
+  int failures = 0;
+  const size_t failed_col = t.header.size() - 2;
+  for (auto& r : t.rows)
+    if (r[failed_col] == "true") ++failures;
+  if (failures)
+    fmt::print("{} of {} runs failed (see the failure column of results.csv)\n", failures, t.rows.size());
   Aggregate ag = aggregate(t);
-  write_aggregate(out, ag);
+  write_aggregate(dir, ag);
   fmt::print("\n{}", format_table(ag));
   fmt::print("wrote {}/results.csv ({} rows), aggregate.csv, points/<id>/ (config.toml, summary.json, "
              "log.csv)\n",
-             out.string(), t.rows.size());
-  return failed.load();
+             dir.string(), t.rows.size());
+  if (edited)
+    fmt::print("{} point{} left out: config.toml is not the config fixed in manifest.toml\n", edited,
+               edited == 1 ? "" : "s");
+  if (missing)
+    fmt::print("{} of {} points have no result yet (ramppi study --status {})\n", missing,
+               f.points.size(), dir.string());
+  return missing + errors;
 }
 
 }  // namespace ramppi

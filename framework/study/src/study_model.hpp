@@ -40,7 +40,9 @@ struct Point {
   long long seed = 0;
   bool risk = true;
   long long samples = 0, rollouts = 0;
-  std::string config_text;
+  std::string config_text;    // as make_points gives it (empty where read from a manifest)
+  std::string config_sha256;  // of DIR/points/<id>/config.toml's bytes, as fixed in the manifest
+  bool cuda = false;          // controller.backend = "cuda"
 };
 
 struct Study {
@@ -50,6 +52,7 @@ struct Study {
   int laps = -1;
   double max_lap_s = 20;
   int workers = 0;
+  int threads = 0;  // controller.threads of every point; 0 = hardware threads / workers
   bool baseline_total = true;
   std::vector<Override> sets;
   std::vector<Axis> axes;

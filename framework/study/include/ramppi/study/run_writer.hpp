@@ -22,6 +22,8 @@ RunSummary run_to_folder(Controller& controller, const SimulationConfig& simulat
 struct RunFiles {
   bool write_log = true;
   int threads = -1;  // override controller.threads (-1 = as configured)
+  int cuda_device = -1;  // override controller.cuda.device (-1 = as configured): where it runs,
+                         // not what it computes, so a study places runs without changing configs
 };
 // Loads `config` (controller, world, plant, run) and runs it into `out`.
 RunSummary run_config(const std::filesystem::path& config, const std::filesystem::path& out,
