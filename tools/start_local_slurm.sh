@@ -39,7 +39,8 @@ for b in slurmctld slurmd sbatch munged; do
   command -v "$b" >/dev/null || { echo "start_local_slurm.sh: $b not found: apt-get install slurm-wlm munge" >&2; exit 2; }
 done
 
-if [ -f "$conf" ] && timeout 10 sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
+if [ -f "$conf" ] && [ -f "$STATE/slurmctld.pid" ] && kill -0 "$(cat "$STATE/slurmctld.pid")" 2>/dev/null &&
+   timeout 10 sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
   echo "local Slurm already up: export SLURM_CONF=$conf"
   exit 0
 fi
