@@ -22,23 +22,32 @@ int hardware_threads() { return std::max(1u, std::thread::hardware_concurrency()
 
 class LocalExecutor final : public Executor {
  public:
-  int threads_per_point(const StudyOptions&) const override { return 0; }
+  // Points at once: --workers, else one per GPU of --gpus, else the study's, else all cores;
+  // each controller gets the cores / that.
+  int threads_per_point(const StudyOptions& o, const Study& st) const override {
+    return std::max(1, hardware_threads() / workers(o, st, gpus(o)));
+  }
+
+  static std::vector<int> gpus(const StudyOptions& o) {
+    if (o.gpus.empty()) return {};
+    try {
+      return parse_gpu_list(o.gpus, o.gpus == "all" ? visible_cuda_devices() : -1);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(e.what());
+    }
+  }
+
+  static int workers(const StudyOptions& o, const Study& st, const std::vector<int>& gpus) {
+    return o.workers > 0 ? o.workers : !gpus.empty() ? static_cast<int>(gpus.size())
+           : st.workers > 0 ? st.workers : hardware_threads();
+  }
 
   int execute(Prepared& pr, const StudyOptions& o) override {
     using clock = std::chrono::steady_clock;
     const FixedStudy& f = pr.fixed;
-    std::vector<int> gpus;
-    if (!o.gpus.empty()) {
-      try {
-        gpus = parse_gpu_list(o.gpus, o.gpus == "all" ? visible_cuda_devices() : -1);
-      } catch (const std::invalid_argument& e) {
-        throw ConfigError(e.what());
-      }
-    }
-    // With --gpus and no --workers: one run per GPU at a time.
-    const int asked = o.workers > 0 ? o.workers : !gpus.empty() ? static_cast<int>(gpus.size())
-                      : pr.study.workers > 0 ? pr.study.workers : hardware_threads();
-    const int workers = std::max(1, std::min<int>(asked, static_cast<int>(std::max<size_t>(1, pr.todo.size()))));
+    const std::vector<int> gpus = LocalExecutor::gpus(o);
+    const int workers = std::max(1, std::min<int>(LocalExecutor::workers(o, pr.study, gpus),
+                                                  static_cast<int>(std::max<size_t>(1, pr.todo.size()))));
     fmt::print("study {}: {} points ({} axes x {} seeds), {} done before, {} to run{}, {} workers{}\n",
                pr.study.file.string(), f.points.size(), pr.study.axes.size(), pr.study.seeds.size(),
                pr.reused, pr.todo.size(),

@@ -25,7 +25,7 @@ int run_study(const StudyOptions& o) {
   std::unique_ptr<Executor> ex =
       o.executor == ExecutorKind::slurm ? make_slurm_executor() : make_local_executor();
   if (!o.dry_run) ex->check_folder(o);
-  Prepared pr = prepare_study(o, ex->threads_per_point(o), !o.dry_run);
+  Prepared pr = prepare_study(o, *ex, !o.dry_run);
   const int errors = ex->execute(pr, o);
   if (o.dry_run || o.executor != ExecutorKind::local) return errors;
   (void)collect_study(o.out);

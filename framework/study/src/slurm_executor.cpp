@@ -2,6 +2,7 @@
 // per chunk of points), each task running `ramppi study --run-point DIR ID...`, and a job that
 // depends on it (afterany) runs `ramppi study --collect DIR`.
 #include <fmt/format.h>
+#include <pwd.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -103,7 +104,9 @@ std::string job_name(const Study& st) { return "ramppi-" + slug(st.file.stem().s
 
 class SlurmExecutor final : public Executor {
  public:
-  int threads_per_point(const StudyOptions& o) const override { return std::max(1, o.slurm.cpus_per_run); }
+  int threads_per_point(const StudyOptions& o, const Study&) const override {
+    return std::max(1, o.slurm.cpus_per_run);
+  }
 
   void check_folder(const StudyOptions& o) const override {
     // An earlier submission still queued or running would run its points a second time, and
@@ -302,7 +305,10 @@ QueueStates queue_states(const std::vector<std::string>& jobs) {
   }
   if (have_command("squeue")) {
     // This user's jobs (a job that has left the queue is not there: it has ended).
-    const Captured c = capture("squeue -h -r --me -o '%i|%T' 2>/dev/null");
+    const passwd* pw = getpwuid(getuid());
+    const std::string user = pw && pw->pw_name ? pw->pw_name : "";
+    const Captured c = capture("squeue -h -r" + (user.empty() ? std::string() : " -u " + shell_quote(user)) +
+                               " -o '%i|%T' 2>/dev/null");
     if (c.code == 0) {
       q.squeue = true;
       const std::set<std::string> wanted(jobs.begin(), jobs.end());

@@ -288,10 +288,10 @@ void remove_outputs(const fs::path& pd) {
 
 }  // namespace
 
-Prepared prepare_study(const StudyOptions& o, int threads, bool write) {
+Prepared prepare_study(const StudyOptions& o, const Executor& ex, bool write) {
   Prepared pr;
   pr.study = load_study(o);
-  pr.study.threads = threads;
+  pr.study.threads = ex.threads_per_point(o, pr.study);
   std::vector<Point> points = make_points(pr.study);
   const fs::path dir = o.out;
   FixedStudy& f = pr.fixed;

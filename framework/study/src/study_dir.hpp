@@ -91,8 +91,9 @@ struct Prepared {
 // the points differ (a changed config, points added or gone), throws ConfigError saying which,
 // unless o.allow_changed. With `write`, fixes them: the configs (a point not finished gets the
 // config as made now; a finished one keeps its file), the manifest, DIR/study.toml.
-// `threads`: controller.threads of every point (0 = hardware threads / workers).
-Prepared prepare_study(const StudyOptions& o, int threads, bool write);
+// Each point's controller.threads is the executor's threads_per_point.
+class Executor;
+Prepared prepare_study(const StudyOptions& o, const Executor& ex, bool write);
 
 // Lists the points (done / run) and loads each config as a run would, once per point of the
 // first seed; throws ConfigError where some do not load.
@@ -106,8 +107,9 @@ std::string results_text(const std::vector<std::string>& header,
 class Executor {
  public:
   virtual ~Executor() = default;
-  // The threads of each point's controller that this executor gives (0: cores / workers).
-  virtual int threads_per_point(const StudyOptions& o) const = 0;
+  // The threads of each point's controller (controller.threads, unless the study sets it)
+  // that this executor gives; 0: hardware threads / the study's workers.
+  virtual int threads_per_point(const StudyOptions& o, const Study& st) const = 0;
   // Before the points are fixed (again): throws where this executor cannot start on o.out now
   // (Slurm: an earlier submission still in the queue).
   virtual void check_folder(const StudyOptions&) const {}
