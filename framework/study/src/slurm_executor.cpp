@@ -214,8 +214,9 @@ class SlurmExecutor final : public Executor {
     collect_args.insert(collect_args.end(), common.begin(), common.end());
     const std::string collect_script = fmt::format(
         "#!/bin/bash\n"
-        "# ramppi study {study}: when the array job of this submission has ended (afterany), gathers\n"
-        "# the finished points into results.csv, aggregate.csv and the plots, as a local study does.\n"
+        "# ramppi study {study}:\n"
+        "# when the array job of this submission has ended (afterany), gathers the finished points\n"
+        "# into results.csv, aggregate.csv and the plots, as a local study does.\n"
         "{sbatch}"
         "exec {ramppi} study --collect {dirq}\n",
         fmt::arg("study", f.study_file), fmt::arg("sbatch", sbatch_lines(collect_args)),
