@@ -11,6 +11,7 @@ endif()
 
 option(RAMPPI_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 set(RAMPPI_CUDA "AUTO" CACHE STRING "Build the CUDA backend: ON, OFF or AUTO (when a toolkit is found)")
+set(RAMPPI_PYTHON "AUTO" CACHE STRING "Build the Python package (pybind11): ON, OFF or AUTO (when pybind11 and numpy are found)")
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -30,6 +31,7 @@ set(RAMPPI_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/ramppi/plugins)
 add_subdirectory(framework)
 add_subdirectory(plugins)
 include(RamppiCuda)
+include(RamppiPython)
 
 if(RAMPPI_BUILD_TESTS)
   enable_testing()

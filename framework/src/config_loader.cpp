@@ -87,7 +87,9 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
   TableReader top(doc, source, "");
   ControllerConfig c;
   c.source = source;
-  c.host = std::make_shared<PluginHost>();
+  c.host = extensions.plugin_search_path.empty()
+               ? std::make_shared<PluginHost>()
+               : std::make_shared<PluginHost>(extensions.plugin_search_path);
 
   if (auto paths = top.get_array("plugin_path")) {
     std::vector<fs::path> dirs;

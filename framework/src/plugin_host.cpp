@@ -6,10 +6,12 @@
 #include <cstdlib>
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "library_location.hpp"
 #include "param_binding.hpp"
+#include "plugin_registry.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/config_reader.hpp"
 
@@ -107,6 +109,14 @@ const LoadedPlugin& PluginHost::load_file(const fs::path& file) {
 }
 
 const LoadedPlugin& PluginHost::load(std::string_view name, PluginKind expected) {
+  if (std::optional<LoadedPlugin> r = detail::registered_plugin(name)) {
+    if (r->descriptor->kind != expected)
+      throw PluginError(PluginError::Reason::WrongKind,
+                        fmt::format("plugin '{}' ({}) is a {} plugin, but a {} plugin is needed here",
+                                    name, r->file.string(), to_string(r->descriptor->kind),
+                                    to_string(expected)));
+    return loaded_[fmt::format("{}:{}", r->file.string(), name)] = *r;
+  }
   const std::string fname = plugin_file_name(name);
   std::string searched;
   for (const auto& dir : search_path_) {

@@ -126,6 +126,9 @@ struct ConfigExtensions {
                           const std::filesystem::path& base_dir)>
       read_world;
   std::vector<std::string> other_tables;
+  // Where the config's plugin host looks for plugin files, after the config's plugin_path;
+  // empty: default_plugin_search_path() (the Python package passes its own plugin folder).
+  std::vector<std::filesystem::path> plugin_search_path;
 };
 
 // Reads and validates a whole config file; throws ConfigError or PluginError with a message

@@ -60,6 +60,16 @@ class PluginInstance {
 
 std::vector<std::filesystem::path> default_plugin_search_path();
 
+// In-process plugins: descriptors an application registers itself, without a shared library
+// (a C++ application's own plugin; the Python package's plugins written in Python). Every
+// host finds a registered name before it searches its path for files; `origin` stands where
+// a file name would ("<python>"). The descriptor must stay valid while any config uses it;
+// registering a name again replaces it for configs loaded afterwards. Throws PluginError
+// (AbiMismatch, NoDescriptor) for a descriptor the host could not use.
+void register_plugin(const PluginDescriptor& descriptor, const std::string& origin = "<in-process>");
+bool unregister_plugin(std::string_view name);  // false where no such name is registered
+std::vector<LoadedPlugin> registered_plugins();
+
 class PluginHost {
  public:
   explicit PluginHost(std::vector<std::filesystem::path> search_path = default_plugin_search_path());
