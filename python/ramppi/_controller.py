@@ -45,8 +45,17 @@ def override_sets(overrides=None, **kw):
     return sets
 
 
+def _param(kind, text):
+    v = tomllib.loads(f"v = {text}")["v"]
+    if kind == "float":
+        return float(v)
+    if kind == "float list":
+        return [[float(e) for e in r] if isinstance(r, list) else float(r) for r in v]
+    return v
+
+
 def _params(texts):
-    return {k: tomllib.loads(f"v = {t}")["v"] for k, t in texts.items()}
+    return {k: _param(kind, t) for k, (kind, t) in texts.items()}
 
 
 def _with_params(info):
@@ -144,8 +153,13 @@ class Controller:
     def from_toml(cls, text, source="<text>", *, base_dir=".", plugin_path=None):
         """The controller of TOML text (a whole config); ``source`` names it in errors,
         relative paths in it (world.track, plugin_path) are relative to ``base_dir``."""
-        return cls(_core._controller_from_toml(text, source, os.fspath(base_dir),
-                                               _search_path(plugin_path)))
+        try:
+            return cls(_core._controller_from_toml(text, source, os.fspath(base_dir),
+                                                   _search_path(plugin_path)))
+        except ConfigError as e:
+            if e.file == source:
+                e.locate_in(text)
+            raise
 
     @classmethod
     def from_dict(cls, config, *, base_dir=".", plugin_path=None):
@@ -248,6 +262,12 @@ class Controller:
                 "risk_cost": [t["name"] for t in p["risk_cost"]],
                 "risk": p["risk"]["name"] if p["risk"] else None,
                 "disturbance": p["disturbance"]["name"] if p["disturbance"] else None}
+
+    def world(self):
+        """The world the costs see, as world.json holds it: {"track": {centreline, left,
+        right, start_line, length_m, ...} or None, "obstacles": [[x, y, r], ...]}."""
+        import json
+        return json.loads(self._c.world_json())
 
     def bench_cpp(self, x, n):
         """Seconds for ``n`` calls of the C++ ``Controller::compute`` at state ``x``, looped in

@@ -35,6 +35,40 @@ def _key_of(rest):
     return None
 
 
+_HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
+_LINE_KEY = re.compile(r'^\s*("[^"]*"|[A-Za-z0-9_\-]+)\s*=')
+
+
+def key_at(text, line):
+    """The dotted path of the key on line ``line`` (1-based) of TOML text written one key per
+    line ([[cost]] entries as cost[0], cost[1], ...); None where that line holds no key."""
+    lines = text.splitlines()
+    if not 0 < line <= len(lines):
+        return None
+    table, counts = "", {}
+    for i, ln in enumerate(lines[:line], 1):
+        m = _HEADER.match(ln)
+        if m and not _LINE_KEY.match(ln):
+            name = m.group(2).replace('"', "")
+            if m.group(1) == "[[":
+                counts[name] = counts.get(name, -1) + 1
+                table = f"{name}[{counts[name]}]"
+            else:
+                # A sub-table of an array entry ([cost.sub] after [[cost]]) belongs to it.
+                head = name.split(".")[0]
+                table = name if head not in counts else f"{head}[{counts[head]}]" + name[len(head):]
+            if i == line:
+                return table
+            continue
+        if i == line:
+            k = _LINE_KEY.match(ln)
+            if not k:
+                return None
+            key = k.group(1).strip('"')
+            return f"{table}.{key}" if table else key
+    return None
+
+
 class ConfigError(Error, ValueError):
     """A config that cannot be used.
 
@@ -72,6 +106,18 @@ class ConfigError(Error, ValueError):
             if m:
                 self.file = m.group("file")
         self.key = _key_of(rest)
+        if self.key is not None and self.line is not None and self.file and not self.file.startswith("<"):
+            # The key as the config spells it: a plugin's "cvar.alpha" is controller.risk.alpha.
+            try:
+                with open(self.file, encoding="utf-8", errors="replace") as f:
+                    self.key = key_at(f.read(), self.line) or self.key
+            except OSError:
+                pass
+
+    def locate_in(self, text):
+        """Sets ``key`` from the TOML ``text`` the error's line is in (from_toml, from_dict)."""
+        if self.key is not None and self.line is not None:
+            self.key = key_at(text, self.line) or self.key
 
     def __reduce__(self):
         return (type(self), (self.message,))

@@ -80,7 +80,8 @@ py::dict params_text(const PluginInstance& p) {
   if (!p.valid()) return d;
   const PluginDescriptor& desc = p.descriptor();
   for (int i = 0; i < desc.n_params; ++i)
-    d[desc.params[i].name] = param_value_text(desc.params[i], p.params());
+    d[desc.params[i].name] = py::make_tuple(to_string(desc.params[i].type),
+                                            param_value_text(desc.params[i], p.params()));
   return d;
 }
 
@@ -450,6 +451,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("control_names", [](PyController& c) {
         return std::string(c.controller().config().dynamics.descriptor().dynamics->control_names);
       })
+      .def("world_json", [](PyController& c) { return world_json(*c.controller().config().world); })
       .def_property_readonly("python_plugins", [](PyController& c) {
         return python_plugins_of(c.controller().config());
       });

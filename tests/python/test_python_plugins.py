@@ -108,9 +108,15 @@ def test_python_plugin_parameters_are_checked_like_cpp_ones():
     cfg = config()
     cfg["controller"]["risk"]["plugin"] = "py_cvar"
     cfg["controller"]["risk"]["alpha"] = 1.5
-    with pytest.raises(ramppi.ConfigError, match=r"controller.risk.alpha = 1.5: must be") as e:
+    with pytest.raises(ramppi.ConfigError) as e:
         ramppi.Controller.from_dict(cfg, base_dir=CVAR.parent)
     assert e.value.key == "controller.risk.alpha"
+    # The C++ cvar's message, with the Python plugin's name.
+    cfg2 = config()
+    cfg2["controller"]["risk"]["alpha"] = 1.5
+    with pytest.raises(ramppi.ConfigError) as ref:
+        ramppi.Controller.from_dict(cfg2, base_dir=CVAR.parent)
+    assert str(e.value) == str(ref.value).replace("cvar.alpha", "py_cvar.alpha")
     cfg["controller"]["risk"]["alpha"] = 0.8
     cfg["controller"]["risk"]["alhpa"] = 0.8
     with pytest.raises(ramppi.ConfigError, match="unknown key 'alhpa'"):
