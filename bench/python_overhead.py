@@ -27,6 +27,9 @@ CVAR = ROOT / "configs" / "examples" / "risk_cvar.toml"
 UNICYCLE = ROOT / "configs" / "bench" / "mppi_unicycle.toml"
 
 SMALL = {
+    # Almost no work: what is left is the call itself.
+    "mppi unicycle M 1 K 1": (UNICYCLE, {"controller.backend": "cpu", "controller.samples": 1,
+                                         "controller.horizon": 1, "controller.threads": 1}),
     "mppi unicycle M 16 K 10": (UNICYCLE, {"controller.backend": "cpu", "controller.samples": 16,
                                            "controller.horizon": 10, "controller.threads": 1}),
     "mppi unicycle M 64 K 20": (UNICYCLE, {"controller.backend": "cpu", "controller.samples": 64,
@@ -41,7 +44,11 @@ def best(f, repeat):
 
 
 def overhead(repeat, n):
-    print("## overhead per compute() (1 worker thread; best of", repeat, "runs of", n, "calls)")
+    # Interleaved rounds, the fastest of each kind: on a shared machine the minimum is the
+    # figure least touched by other processes.
+    rounds = 10 * repeat
+    print(f"## overhead per compute() (1 worker thread; fastest of {rounds} interleaved rounds "
+          f"of {n} calls)")
     print("| config | C++ loop us/call | Python loop us/call | overhead us |")
     print("|---|---|---|---|")
     for name, (cfg, ov) in SMALL.items():
@@ -50,7 +57,6 @@ def overhead(repeat, n):
         x32 = x.astype(np.float32)
         for _ in range(200):
             c.compute(x)
-        cpp = best(lambda: c.bench_cpp(x32, n), repeat) / n * 1e6
 
         def py_loop():
             compute = c.compute
@@ -59,8 +65,12 @@ def overhead(repeat, n):
                 compute(x)
             return time.perf_counter() - t0
 
-        py = best(py_loop, repeat) / n * 1e6
-        print(f"| {name} | {cpp:.2f} | {py:.2f} | {py - cpp:.2f} |")
+        cpp, py = [], []
+        for _ in range(rounds):
+            cpp.append(c.bench_cpp(x32, n))
+            py.append(py_loop())
+        cpp_us, py_us = min(cpp) / n * 1e6, min(py) / n * 1e6
+        print(f"| {name} | {cpp_us:.2f} | {py_us:.2f} | {py_us - cpp_us:.2f} |")
 
 
 def threads(repeat, n):
@@ -147,7 +157,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()
-    overhead(a.repeat, 2000)
+    overhead(a.repeat, 200)
     threads(a.repeat, 20)
     plugin_cost(a.repeat, 5)
 

@@ -1,6 +1,12 @@
 """One state on the paper's track, the same samples, every shipped risk metric: which samples
 each penalises and the control each returns, as one figure.
 
+Each panel colours the samples' nominal trajectories by the penalty the metric gives them,
+A rho_m [rho_m > C_u] (the paper's (16)); the last panel has the steering each metric
+returns. With this config's risk cost (boundary + obstacle indicator) the boundary term alone
+keeps rho above C_u = 0.5 for most samples of the cost-valued metrics, so what differs is how
+much each sample pays, not whether.
+
 The state is where the car is after --time seconds of a closed-loop run of
 configs/ra_mppi_race.toml (RA-MPPI, CVaR). The base controller iterates at that state; its
 last iteration (mean sequence V, iteration number i) is then repeated by one controller per
@@ -9,6 +15,8 @@ disturbed rollouts each (the S_m agree bit for bit), only rho_m, the penalty and
 weights and the control differ (what `ramppi bench --probe` does).
 
     PYTHONPATH=build/python python3 examples/python/compare_risk_metrics.py --out out/risk_metrics.png
+
+(about a minute on 2 cores at the config's M = 256, N = 8).
 """
 
 import argparse
@@ -37,9 +45,9 @@ METRICS = {
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--time", type=float, default=2.0, help="seconds of closed loop before the state")
+    ap.add_argument("--time", type=float, default=3.5, help="seconds of closed loop before the state")
     ap.add_argument("--samples", type=int, default=256)
-    ap.add_argument("--rollouts", type=int, default=32)
+    ap.add_argument("--rollouts", type=int, default=8)
     ap.add_argument("--warmup", type=int, default=10, help="iterations at the state before the comparison")
     ap.add_argument("--out", default="risk_metrics.png")
     a = ap.parse_args()
@@ -79,14 +87,21 @@ def main():
     for ax, (name, (u, d, bound)) in zip(axes.flat, results.items()):
         t = world["track"]
         for side in ("left", "right"):
-            p = np.array(t[side])
+            p = np.array(t[side]).reshape(-1, 2)
             ax.plot(p[:, 0], p[:, 1], color="0.3", lw=1)
         for ox, oy, r in world["obstacles"]:
             ax.add_patch(plt.Circle((ox, oy), r, color="tab:orange", alpha=0.6))
-        pen = d.rho > bound
+        # The penalty each sample pays, A rho_m [rho_m > C_u] = S~_m - S_m: grey where none,
+        # else from yellow (least) to red (most) within this metric.
+        pen = d.S_tilde - d.S
         tr = d.trajectories[:, :, :2]
-        ax.add_collection(LineCollection(tr[~pen], colors="tab:blue", lw=0.5, alpha=0.25))
-        ax.add_collection(LineCollection(tr[pen], colors="tab:red", lw=0.5, alpha=0.35))
+        free = pen <= 0
+        ax.add_collection(LineCollection(tr[free], colors="0.6", lw=0.5, alpha=0.4))
+        if (~free).any():
+            order = np.argsort(pen[~free])
+            lc = LineCollection(tr[~free][order], cmap="YlOrRd", lw=0.6, alpha=0.6)
+            lc.set_array(pen[~free][order])
+            ax.add_collection(lc)
         ax.plot(d.mean_trajectory[:, 0], d.mean_trajectory[:, 1], color="k", lw=2)
         ax.plot(x[0], x[1], "ko", ms=5)
         ax.set_xlim(x[0] - span, x[0] + span)
@@ -96,12 +111,16 @@ def main():
         ax.set_xticks([])
         ax.set_yticks([])
     ax = axes.flat[-1]
-    names = list(results)
-    ax.barh(names, [results[n][0][1] for n in names], color="tab:green")
-    ax.set_xlabel("steering command (rad)")
+    for n, (u, d, bound) in results.items():
+        ax.plot(u[0], u[1], "o", ms=7)
+        ax.annotate(n, (u[0], u[1]), textcoords="offset points", xytext=(6, 3), fontsize=9)
+    ax.set_xlabel("throttle u_0")
+    ax.set_ylabel("steering u_1 (rad)")
     ax.set_title("the control each metric returns")
+    ax.grid(alpha=0.3)
     fig.suptitle(f"The same {len(S0)} samples x {a.rollouts} rollouts at t = {a.time} s on the paper's "
-                 f"track: red = penalised (rho_m > C_u), black = the new mean sequence", fontsize=12)
+                 f"track: each sample's penalty A rho_m [rho_m > C_u] (grey: none; yellow to red: "
+                 f"least to most, per metric), black: the new mean sequence", fontsize=12)
     fig.tight_layout()
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(a.out, dpi=110)

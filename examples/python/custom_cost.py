@@ -119,13 +119,20 @@ def main():
         up, uc = py.compute(x), cpp.compute(x)
         worst = max(worst, float(np.max(np.abs(up - uc))))
     print(f"controls over {a.iterations} iterations: max |u_py - u_cpp| = {worst:.3g}")
-    calls0 = ramppi.python_plugin_calls("goal_speed_py")
-    t_py = per_call_ms(py, x, a.iterations)
-    calls = (ramppi.python_plugin_calls("goal_speed_py") - calls0) / (a.iterations + 1)
-    t_cpp = per_call_ms(cpp, x, a.iterations)
-    print(f"M = {a.samples}, N = {a.rollouts}, K = 25, 1 thread: compute() {t_py:.2f} ms with the "
-          f"Python cost ({calls:.0f} Python calls per compute, {1000 * t_py / calls:.1f} us each), "
-          f"{t_cpp:.3f} ms with the C++ plugin: {t_py / t_cpp:.0f}x")
+    # The speed, with and without the risk rollouts (their risk cost is the C++ obstacle
+    # indicator in both: the Python cost runs in the nominal rollouts, once per step and chunk
+    # of 16 samples).
+    for rollouts in (0, a.rollouts):
+        py = ramppi.Controller.from_dict(config("goal_speed_py", a.samples, rollouts))
+        cpp = ramppi.Controller.from_dict(config("goal_speed", a.samples, rollouts, plugin_dir))
+        calls0 = ramppi.python_plugin_calls("goal_speed_py")
+        t_py = per_call_ms(py, x, a.iterations)
+        calls = (ramppi.python_plugin_calls("goal_speed_py") - calls0) / (a.iterations + 1)
+        t_cpp = per_call_ms(cpp, x, a.iterations)
+        print(f"M = {a.samples}, N = {rollouts}, K = 25, 1 thread: compute() {t_py:.2f} ms with the "
+              f"Python cost, {t_cpp:.3f} ms with the C++ plugin ({t_py / t_cpp:.1f}x); "
+              f"{calls:.0f} Python calls per compute, {1000 * (t_py - t_cpp) / calls:.1f} us more "
+              f"per call")
     return 0 if worst < 1e-4 else 1
 
 
