@@ -8,7 +8,7 @@
 3. a Python-defined plugin: the time per call of a Python cost (the shipped quadratic
    re-written in numpy) against the C++ quadratic, per compute and per call.
 
-    PYTHONPATH=build/python python3 bench/python_overhead.py [--repeat 5]
+    PYTHONPATH=build/python python3 bench/python_overhead.py [--repeat 5] [--cpus 0,1]
 """
 
 import argparse
@@ -108,7 +108,7 @@ def threads(repeat, n):
         return time.perf_counter() - t0
 
     t1, ts, tp = best(one, repeat), best(sequential, repeat), best(parallel, repeat)
-    print(f"M 256 x N 16 x K 25, {n} computes each, {os.cpu_count()} cores: one controller "
+    print(f"M 256 x N 16 x K 25, {n} computes each, {len(os.sched_getaffinity(0))} cores: one controller "
           f"{t1 * 1e3:.0f} ms; two one after the other {ts * 1e3:.0f} ms; two in two threads "
           f"{tp * 1e3:.0f} ms ({tp / t1:.2f}x one)")
 
@@ -156,7 +156,17 @@ def plugin_cost(repeat, n):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--cpus", help="run on these cores only, e.g. 0,1 (a 2-core machine's share)")
+    ap.add_argument("--only", choices=["overhead", "threads", "plugin"], help="one part")
     a = ap.parse_args()
+    if a.cpus:
+        os.sched_setaffinity(0, {int(c) for c in a.cpus.split(",")})
+    print(f"cores: {sorted(os.sched_getaffinity(0))} of {os.cpu_count()}; ramppi {ramppi.__version__} "
+          f"from {Path(ramppi.__file__).parent}")
+    if a.only:
+        {"overhead": lambda: overhead(a.repeat, 200), "threads": lambda: threads(a.repeat, 20),
+         "plugin": lambda: plugin_cost(a.repeat, 5)}[a.only]()
+        return
     overhead(a.repeat, 200)
     threads(a.repeat, 20)
     plugin_cost(a.repeat, 5)

@@ -34,7 +34,11 @@ namespace ramppi::python {
 
 namespace {
 
-py::object g_config_error, g_plugin_error, g_backend_error;
+// The package's exception classes; references never released (they outlive the interpreter's
+// finalisation, when static destructors would run).
+PyObject* g_config_error = nullptr;
+PyObject* g_plugin_error = nullptr;
+PyObject* g_backend_error = nullptr;
 
 using Paths = std::vector<fs::path>;
 
@@ -408,22 +412,22 @@ PYBIND11_MODULE(_core, m) {
   m.attr("version") = RAMPPI_PY_VERSION;
 
   m.def("_set_errors", [](py::object config, py::object plugin, py::object backend) {
-    g_config_error = config;
-    g_plugin_error = plugin;
-    g_backend_error = backend;
+    g_config_error = config.inc_ref().ptr();
+    g_plugin_error = plugin.inc_ref().ptr();
+    g_backend_error = backend.inc_ref().ptr();
   });
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ConfigError& e) {
       if (!g_config_error) throw;
-      PyErr_SetObject(g_config_error.ptr(), py::str(e.what()).ptr());
+      PyErr_SetObject(g_config_error, py::str(e.what()).ptr());
     } catch (const PluginError& e) {
       if (!g_plugin_error) throw;
-      PyErr_SetObject(g_plugin_error.ptr(), py::str(e.what()).ptr());
+      PyErr_SetObject(g_plugin_error, py::str(e.what()).ptr());
     } catch (const BackendError& e) {
       if (!g_backend_error) throw;
-      PyErr_SetObject(g_backend_error.ptr(), py::str(e.what()).ptr());
+      PyErr_SetObject(g_backend_error, py::str(e.what()).ptr());
     }
   });
 
