@@ -82,15 +82,26 @@ const Header& header_of(const void* params) { return *static_cast<const Header*>
 constexpr size_t kSlots = 256;
 PyPlugin* g_slot_plugin[kSlots] = {};
 template <size_t I>
-void init_slot(void* p) {
+PluginStatus init_slot(void* p) {
   const PyPlugin* r = g_slot_plugin[I];
   std::memcpy(p, r->defaults.data(), r->defaults.size());
+  return nullptr;
 }
 template <size_t... I>
-constexpr std::array<void (*)(void*), kSlots> make_inits(std::index_sequence<I...>) {
+constexpr std::array<PluginStatus (*)(void*), kSlots> make_inits(std::index_sequence<I...>) {
   return {&init_slot<I>...};
 }
-constexpr std::array<void (*)(void*), kSlots> kInits = make_inits(std::make_index_sequence<kSlots>{});
+constexpr std::array<PluginStatus (*)(void*), kSlots> kInits = make_inits(std::make_index_sequence<kSlots>{});
+
+// The status of an operation (plugin ABI v2): nullptr, or the Python error recorded for the
+// plugin, copied to this thread's buffer (the host turns it into a PluginError).
+PluginStatus status_of(PyPlugin* r, bool ok) {
+  if (ok) return nullptr;
+  thread_local std::string message;
+  std::lock_guard lock(r->error_mutex);
+  message = r->error.empty() ? std::string("the Python function failed") : r->error;
+  return message.c_str();
+}
 
 std::mutex g_mutex;                          // the maps below
 std::map<std::string, size_t> g_slot_of;     // name -> slot
@@ -201,8 +212,8 @@ py::array batch(const float* p, int rows, int cols, int row_stride) {
                    p);
 }
 
-void cost_op(const void* params, const CostContext* ctx, int count, const float* x, const float* u,
-             int u_stride, int step, float weight, float* out) {
+PluginStatus cost_op(const void* params, const CostContext* ctx, int count, const float* x,
+                     const float* u, int u_stride, int step, float weight, float* out) {
   PyPlugin* r = self_of(params);
   const Header& h = header_of(params);
   const bool ok = guarded(r, [&] {
@@ -227,17 +238,19 @@ void cost_op(const void* params, const CostContext* ctx, int count, const float*
   });
   if (!ok)
     for (int i = 0; i < count; ++i) out[i] = std::numeric_limits<float>::quiet_NaN();
+  return status_of(r, ok);
 }
 
-float risk_op(const void* params, const RiskSamplesView* s) {
+PluginStatus risk_op(const void* params, const RiskSamplesView* s, float* rho_out) {
   PyPlugin* r = self_of(params);
   float rho = std::numeric_limits<float>::quiet_NaN();
-  guarded(r, [&] {
+  const bool ok = guarded(r, [&] {
     py::array_t<float> values(s->count, s->values), peaks(s->count, s->peaks);  // copies
     py::object res = (*r->fn)(values, peaks, params_dict(r, params));
     rho = res.cast<float>();
   });
-  return rho;
+  *rho_out = rho;
+  return status_of(r, ok);
 }
 
 void step_into(PyPlugin* r, const void* params, int count, const float* x, const float* u,
@@ -257,14 +270,15 @@ void nan_fill(float* p, size_t n) {
   for (size_t i = 0; i < n; ++i) p[i] = std::numeric_limits<float>::quiet_NaN();
 }
 
-void dynamics_step_op(const void* params, int count, const float* x, const float* u, int u_stride,
-                      float dt, float* x_next) {
+PluginStatus dynamics_step_op(const void* params, int count, const float* x, const float* u,
+                              int u_stride, float dt, float* x_next) {
   PyPlugin* r = self_of(params);
-  if (!guarded(r, [&] { step_into(r, params, count, x, u, u_stride, dt, x_next); }))
-    nan_fill(x_next, static_cast<size_t>(count) * r->state_dim);
+  const bool ok = guarded(r, [&] { step_into(r, params, count, x, u, u_stride, dt, x_next); });
+  if (!ok) nan_fill(x_next, static_cast<size_t>(count) * r->state_dim);
+  return status_of(r, ok);
 }
 
-void dynamics_disturbed_op(const void* params, int count, const float* x, const float* u,
+PluginStatus dynamics_disturbed_op(const void* params, int count, const float* x, const float* u,
                            int u_stride, const float* w, const float* g, float dt, float* x_next) {
   PyPlugin* r = self_of(params);
   const int nx = r->state_dim;
@@ -284,9 +298,17 @@ void dynamics_disturbed_op(const void* params, int count, const float* x, const 
     std::memcpy(x_next, a.data(), sizeof(float) * count * nx);
   });
   if (!ok) nan_fill(x_next, static_cast<size_t>(count) * nx);
+  return status_of(r, ok);
 }
 
-const char* validate_op(const void* params, const ValidateContext* ctx) {
+const char* validate_message(const void* params, const ValidateContext* ctx);
+
+PluginStatus validate_op(const void* params, const ValidateContext* ctx, const char** problem) {
+  *problem = validate_message(params, ctx);
+  return nullptr;
+}
+
+const char* validate_message(const void* params, const ValidateContext* ctx) {
   thread_local std::string message;
   // The block is the instance's own (PluginInstance::params()): the dimensions are kept in its
   // header for the cost op, which is not told the control size.

@@ -16,13 +16,17 @@
 namespace {
 
 // The largest of the N risk costs: what the shipped worst_case returns.
-float largest(const void*, const ramppi::RiskSamplesView* s) {
+ramppi::PluginStatus largest(const void*, const ramppi::RiskSamplesView* s, float* rho) {
   float m = s->count > 0 ? s->values[0] : 0.f;
   for (int i = 1; i < s->count; ++i) m = std::max(m, s->values[i]);
-  return m;
+  *rho = m;
+  return nullptr;
 }
-void no_params(void*) {}
-const char* valid(const void*, const ramppi::ValidateContext*) { return nullptr; }
+ramppi::PluginStatus no_params(void*) { return nullptr; }
+ramppi::PluginStatus valid(const void*, const ramppi::ValidateContext*, const char** problem) {
+  *problem = nullptr;
+  return nullptr;
+}
 
 const ramppi::RiskOps kOps{&largest};
 ramppi::PluginDescriptor descriptor(const char* name) {

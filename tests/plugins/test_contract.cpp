@@ -128,7 +128,9 @@ std::vector<ramppi::ValidateContext> dynamics_sizes() {
 
 // nullptr when the defaults are admissible for ctx, else the validator's message.
 const char* validate_defaults(const ramppi::PluginInstance& inst, ramppi::ValidateContext ctx) {
-  return inst.descriptor().validate_params(inst.params(), &ctx);
+  const char* problem = nullptr;
+  const ramppi::PluginStatus status = inst.descriptor().validate_params(inst.params(), &ctx, &problem);
+  return status ? status : problem;
 }
 
 std::vector<std::string> split_names(const std::string& s) {

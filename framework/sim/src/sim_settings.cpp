@@ -56,6 +56,10 @@ const Settings<RunSettings>& run_settings() {
                   "a run fails when further than this outside the walls", greater_than(0))
           .integer("log_every", &R::log_every, "", "write every n-th plant step to log.csv",
                    closed(1, 1000000))
+          .number("max_degenerate_fraction", &R::max_degenerate_fraction, "",
+                  "a run fails when more than this fraction of its controller iterations had no "
+                  "finite sample (the controller then holds the shifted previous plan)",
+                  closed(0, 1))
           .rule([](const R& r, const ValidateContext&) -> std::optional<SettingIssue> {
             if (!r.goal.empty() && r.goal.size() != 2) return SettingIssue{"goal", "needs [x, y] in metres"};
             return std::nullopt;
