@@ -39,7 +39,7 @@ struct PyPlugin;
 
 struct Header {
   PyPlugin* self;
-  int32_t state_dim;    // from validate_params: the dimensions the config was checked with
+  int32_t state_dim;  // from validate_params: the dimensions the config was checked with
   int32_t control_dim;
 };
 constexpr size_t kHeaderSize = 16;
@@ -63,7 +63,7 @@ struct PyPlugin {
   RiskOps risk{};
   PluginDescriptor desc{};
   std::mutex error_mutex;
-  std::string error;                  // the first exception since the last check
+  std::string error;  // the first exception since the last check
   std::atomic<bool> failed{false};
   std::atomic<long long> calls{0};
   struct Cached {
@@ -91,7 +91,8 @@ template <size_t... I>
 constexpr std::array<PluginStatus (*)(void*), kSlots> make_inits(std::index_sequence<I...>) {
   return {&init_slot<I>...};
 }
-constexpr std::array<PluginStatus (*)(void*), kSlots> kInits = make_inits(std::make_index_sequence<kSlots>{});
+constexpr std::array<PluginStatus (*)(void*), kSlots> kInits = make_inits(
+    std::make_index_sequence<kSlots>{});
 
 // The status of an operation (plugin ABI v2): nullptr, or the Python error recorded for the
 // plugin, copied to this thread's buffer (the host turns it into a PluginError).
@@ -103,9 +104,9 @@ PluginStatus status_of(PyPlugin* r, bool ok) {
   return message.c_str();
 }
 
-std::mutex g_mutex;                          // the maps below
-std::map<std::string, size_t> g_slot_of;     // name -> slot
-std::map<std::string, PyPlugin*> g_current;  // name -> the record registered now
+std::mutex g_mutex;                                  // the maps below
+std::map<std::string, size_t> g_slot_of;             // name -> slot
+std::map<std::string, PyPlugin*> g_current;          // name -> the record registered now
 std::map<const PluginDescriptor*, PyPlugin*> g_all;  // every record ever made
 
 PyPlugin* python_plugin(const PluginDescriptor& d) {
@@ -137,7 +138,8 @@ py::object params_dict(PyPlugin* r, const void* params) {
           if (b == std::string::npos) b = c.size();
           choices.push_back(c.substr(a, b - a));
         }
-        d[s.name] = i >= 0 && i < static_cast<int>(choices.size()) ? py::cast(choices[i]) : py::cast(i);
+        d[s.name] = i >= 0 && i < static_cast<int>(choices.size()) ? py::cast(choices[i])
+                                                                   : py::cast(i);
         break;
       }
       case ParamType::FloatList: {
@@ -170,8 +172,8 @@ void record_error(PyPlugin* r, const std::string& message) {
 
 std::string python_error_text(py::error_already_set& e) {
   try {
-    py::object lines = py::module_::import("traceback")
-                           .attr("format_exception")(e.type(), e.value(), e.trace());
+    py::object lines =
+        py::module_::import("traceback").attr("format_exception")(e.type(), e.value(), e.trace());
     return py::str("").attr("join")(lines).cast<std::string>();
   } catch (...) {
     return e.what();
@@ -200,15 +202,17 @@ bool guarded(PyPlugin* r, F&& f) {
 py::array_t<float, py::array::c_style | py::array::forcecast> result_array(const py::object& o,
                                                                            const char* what) {
   auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(o);
-  if (!a) throw std::runtime_error(fmt::format("{}: returned {}, not an array of numbers", what,
-                                               py::repr(o).cast<std::string>()));
+  if (!a)
+    throw std::runtime_error(fmt::format("{}: returned {}, not an array of numbers", what,
+                                         py::repr(o).cast<std::string>()));
   return a;
 }
 
 py::array batch(const float* p, int rows, int cols, int row_stride) {
   // No base object: pybind11 copies, honouring the stride (0: one row for all).
   return py::array(py::dtype::of<float>(), {rows, cols},
-                   {static_cast<py::ssize_t>(row_stride * sizeof(float)), static_cast<py::ssize_t>(sizeof(float))},
+                   {static_cast<py::ssize_t>(row_stride * sizeof(float)),
+                    static_cast<py::ssize_t>(sizeof(float))},
                    p);
 }
 
@@ -230,9 +234,10 @@ PluginStatus cost_op(const void* params, const CostContext* ctx, int count, cons
       return;
     }
     if (a.size() != count)
-      throw std::runtime_error(fmt::format("the cost function returned {} values for a batch of {} "
-                                           "states (return one cost per row of x)",
-                                           a.size(), count));
+      throw std::runtime_error(
+          fmt::format("the cost function returned {} values for a batch of {} "
+                      "states (return one cost per row of x)",
+                      a.size(), count));
     const float* v = a.data();
     for (int i = 0; i < count; ++i) out[i] += weight * v[i];
   });
@@ -260,9 +265,10 @@ void step_into(PyPlugin* r, const void* params, int count, const float* x, const
                             params_dict(r, params));
   auto a = result_array(res, "the dynamics function");
   if (a.size() != static_cast<py::ssize_t>(count) * nx)
-    throw std::runtime_error(fmt::format("the dynamics function returned {} values for {} states "
-                                         "of {} components (return x_next shaped like x)",
-                                         a.size(), count, nx));
+    throw std::runtime_error(
+        fmt::format("the dynamics function returned {} values for {} states "
+                    "of {} components (return x_next shaped like x)",
+                    a.size(), count, nx));
   std::memcpy(x_next, a.data(), sizeof(float) * count * nx);
 }
 
@@ -279,7 +285,8 @@ PluginStatus dynamics_step_op(const void* params, int count, const float* x, con
 }
 
 PluginStatus dynamics_disturbed_op(const void* params, int count, const float* x, const float* u,
-                           int u_stride, const float* w, const float* g, float dt, float* x_next) {
+                                   int u_stride, const float* w, const float* g, float dt,
+                                   float* x_next) {
   PyPlugin* r = self_of(params);
   const int nx = r->state_dim;
   const bool ok = guarded(r, [&] {
@@ -290,7 +297,8 @@ PluginStatus dynamics_disturbed_op(const void* params, int count, const float* x
       return;
     }
     py::array_t<float> G(nx, g);
-    py::object res = (*r->disturbed)(batch(x, count, nx, nx), batch(u, count, r->control_dim, u_stride),
+    py::object res = (*r->disturbed)(batch(x, count, nx, nx),
+                                     batch(u, count, r->control_dim, u_stride),
                                      batch(w, count, nx, nx), G, dt, params_dict(r, params));
     auto a = result_array(res, "the disturbed step function");
     if (a.size() != static_cast<py::ssize_t>(count) * nx)
@@ -335,7 +343,8 @@ ParamType param_type(const std::string& t) {
   if (t == "bool") return ParamType::Bool;
   if (t == "enum") return ParamType::Enum;
   if (t == "float_list") return ParamType::FloatList;
-  throw std::invalid_argument(fmt::format("parameter type '{}': must be float, int, bool, enum or float_list", t));
+  throw std::invalid_argument(
+      fmt::format("parameter type '{}': must be float, int, bool, enum or float_list", t));
 }
 
 size_t align_up(size_t v, size_t a) { return (v + a - 1) / a * a; }
@@ -356,15 +365,20 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
                             const std::string& control_names, py::object validate,
                             py::object disturbed) {
   if (name.empty()) throw std::invalid_argument("a plugin needs a name");
-  if (!PyCallable_Check(fn.ptr())) throw std::invalid_argument(fmt::format("plugin '{}': fn must be callable", name));
+  if (!PyCallable_Check(fn.ptr()))
+    throw std::invalid_argument(fmt::format("plugin '{}': fn must be callable", name));
   auto* r = new PyPlugin();  // never freed: see PyPlugin
   r->name = name;
   r->doc = doc.empty() ? fmt::format("{} plugin written in Python", kind_name) : doc;
   r->origin = fmt::format("<python {}>", py::repr(fn).cast<std::string>());
   if (kind_name == "cost") r->kind = PluginKind::Cost;
-  else if (kind_name == "risk") r->kind = PluginKind::Risk;
-  else if (kind_name == "dynamics") r->kind = PluginKind::Dynamics;
-  else throw std::invalid_argument(fmt::format("plugin kind '{}': must be cost, risk or dynamics", kind_name));
+  else if (kind_name == "risk")
+    r->kind = PluginKind::Risk;
+  else if (kind_name == "dynamics")
+    r->kind = PluginKind::Dynamics;
+  else
+    throw std::invalid_argument(
+        fmt::format("plugin kind '{}': must be cost, risk or dynamics", kind_name));
   r->fn = new py::object(fn);
   if (!validate.is_none()) r->validate = new py::object(validate);
   if (!disturbed.is_none()) r->disturbed = new py::object(disturbed);
@@ -382,14 +396,18 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
     s.type = param_type(p.type);
     s.unit = r->keep(p.unit.empty() ? "1" : p.unit);
     s.doc = r->keep(p.doc);
-    s.range = ParamRange{p.lo.value_or(0), p.hi.value_or(0), static_cast<uint8_t>(p.lo.has_value()),
-                         static_cast<uint8_t>(p.hi.has_value()), static_cast<uint8_t>(p.lo_open),
+    s.range = ParamRange{p.lo.value_or(0),
+                         p.hi.value_or(0),
+                         static_cast<uint8_t>(p.lo.has_value()),
+                         static_cast<uint8_t>(p.hi.has_value()),
+                         static_cast<uint8_t>(p.lo_open),
                          static_cast<uint8_t>(p.hi_open)};
     s.choices = nullptr;
     if (s.type == ParamType::Enum) {
       std::string c;
       for (const auto& ch : p.choices) c += (c.empty() ? "" : ",") + ch;
-      if (p.choices.empty()) throw std::invalid_argument(fmt::format("parameter '{}': an enum needs choices", p.name));
+      if (p.choices.empty())
+        throw std::invalid_argument(fmt::format("parameter '{}': an enum needs choices", p.name));
       s.choices = r->keep(c);
     }
     if (s.type == ParamType::FloatList) {
@@ -427,15 +445,20 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
         const auto& ch = pl.decl->choices;
         const std::string d = v.cast<std::string>();
         auto it = std::find(ch.begin(), ch.end(), d);
-        if (it == ch.end()) throw std::invalid_argument(fmt::format("parameter '{}': default '{}' is not one of its choices", s.name, d));
+        if (it == ch.end())
+          throw std::invalid_argument(
+              fmt::format("parameter '{}': default '{}' is not one of its choices", s.name, d));
         *reinterpret_cast<int*>(p) = static_cast<int>(it - ch.begin());
         break;
       }
       case ParamType::FloatList: {
         const auto vals = v.cast<std::vector<float>>();
-        if (vals.size() > s.capacity) throw std::invalid_argument(fmt::format("parameter '{}': {} defaults, capacity {}", s.name, vals.size(), s.capacity));
+        if (vals.size() > s.capacity)
+          throw std::invalid_argument(fmt::format("parameter '{}': {} defaults, capacity {}",
+                                                  s.name, vals.size(), s.capacity));
         std::memcpy(p, vals.data(), sizeof(float) * vals.size());
-        *reinterpret_cast<int*>(r->defaults.data() + s.count_offset) = static_cast<int>(vals.size());
+        *reinterpret_cast<int*>(r->defaults.data() +
+                                s.count_offset) = static_cast<int>(vals.size());
         break;
       }
     }
@@ -443,9 +466,11 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
   }
 
   if (r->kind == PluginKind::Dynamics) {
-    if (state_dim < 1 || state_dim > kMaxStateDim || control_dim < 1 || control_dim > kMaxControlDim)
-      throw std::invalid_argument(fmt::format("dynamics '{}': state_dim must be 1..{} and control_dim 1..{}",
-                                              name, kMaxStateDim, kMaxControlDim));
+    if (state_dim < 1 || state_dim > kMaxStateDim || control_dim < 1 ||
+        control_dim > kMaxControlDim)
+      throw std::invalid_argument(
+          fmt::format("dynamics '{}': state_dim must be 1..{} and control_dim 1..{}", name,
+                      kMaxStateDim, kMaxControlDim));
     r->state_dim = state_dim;
     r->control_dim = control_dim;
     auto names = [&](const std::string& given, const char* prefix, int n) {
@@ -454,9 +479,13 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
       for (int i = 0; i < n; ++i) s += fmt::format("{}{}{}", i ? "," : "", prefix, i);
       return r->keep(s);
     };
-    r->dyn = DynamicsOps{state_dim, control_dim, names(state_names, "x", state_dim),
-                         names(control_names, "u", control_dim), &dynamics_step_op,
-                         &dynamics_disturbed_op, r->disturbed ? 1 : 0};
+    r->dyn = DynamicsOps{state_dim,
+                         control_dim,
+                         names(state_names, "x", state_dim),
+                         names(control_names, "u", control_dim),
+                         &dynamics_step_op,
+                         &dynamics_disturbed_op,
+                         r->disturbed ? 1 : 0};
   }
   r->cost = CostOps{&cost_op};
   r->risk = RiskOps{&risk_op};
@@ -467,7 +496,8 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
     slot = it->second;
   } else {
     if (g_slot_of.size() >= kSlots)
-      throw std::runtime_error(fmt::format("more than {} Python plugin names in one process", kSlots));
+      throw std::runtime_error(
+          fmt::format("more than {} Python plugin names in one process", kSlots));
     slot = g_slot_of.size();
     g_slot_of[name] = slot;
   }
@@ -540,10 +570,11 @@ void raise_python_plugin_errors(const ControllerConfig& config) {
       error.swap(r->error);
       r->failed = false;
     }
-    throw PluginError(PluginError::Reason::BadParams,
-                      fmt::format("Python {} plugin '{}' raised (its outputs were NaN for the rest of "
-                                  "this compute()):\n{}",
-                                  to_string(r->kind), r->name, error));
+    throw PluginError(
+        PluginError::Reason::BadParams,
+        fmt::format("Python {} plugin '{}' raised (its outputs were NaN for the rest of "
+                    "this compute()):\n{}",
+                    to_string(r->kind), r->name, error));
   }
 }
 

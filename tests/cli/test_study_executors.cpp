@@ -69,8 +69,10 @@ TEST_CASE("gpu placement: device lists, and each run on the least loaded device 
     CAPTURE(bad);
     CHECK_THROWS_AS(parse_gpu_list(bad, 4), std::invalid_argument);
   }
-  CHECK_THROWS_WITH_AS(parse_gpu_list("all", 0), doctest::Contains("no CUDA device"), std::invalid_argument);
-  CHECK_THROWS_WITH_AS(parse_gpu_list("0,2", 2), doctest::Contains("device 2 is not visible"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_gpu_list("all", 0), doctest::Contains("no CUDA device"),
+                       std::invalid_argument);
+  CHECK_THROWS_WITH_AS(parse_gpu_list("0,2", 2), doctest::Contains("device 2 is not visible"),
+                       std::invalid_argument);
 
   // Four devices, eight runs at once: round-robin, then the devices as they free up.
   DevicePool pool({0, 1, 2, 3});
@@ -100,12 +102,13 @@ TEST_CASE("ramppi study --gpus: every run placed on a device, results as without
   spit(d / "base.toml", oval_base(3.0));
   spit(d / "tiny.toml", kTiny);
   const std::string study = (d / "tiny.toml").string();
-  const Result plain = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study, (d / "plain").string()));
+  const Result plain = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study,
+                                      (d / "plain").string()));
   INFO(plain.out);
   REQUIRE(plain.code == 0);
   // The CPU backend ignores the device: the placement is what is tested, on no GPU.
-  const Result placed = sh(fmt::format("{} study {} --out {} --quiet --no-plot --gpus 0,1", RAMPPI_CLI,
-                                       study, (d / "placed").string()));
+  const Result placed = sh(fmt::format("{} study {} --out {} --quiet --no-plot --gpus 0,1",
+                                       RAMPPI_CLI, study, (d / "placed").string()));
   INFO(placed.out);
   REQUIRE(placed.code == 0);
   CHECK(placed.out.find("2 workers on GPUs 0,1") != std::string::npos);  // one run per GPU
@@ -122,32 +125,37 @@ TEST_CASE("ramppi study --gpus: every run placed on a device, results as without
         without_wall_clock(slurp(d / "plain" / "results.csv")));
   for (const char* id : {"controller-ra_mppi_seed-1", "controller-mppi_seed-2"}) {
     CAPTURE(id);
-    CHECK(slurp(d / "placed" / "points" / id / "log.csv") == slurp(d / "plain" / "points" / id / "log.csv"));
+    CHECK(slurp(d / "placed" / "points" / id / "log.csv") ==
+          slurp(d / "plain" / "points" / id / "log.csv"));
     // The device is the run's, not the point's: config.toml does not name one.
     CHECK(slurp(d / "placed" / "points" / id / "config.toml").find("device") == std::string::npos);
   }
-  const Result twice = sh(fmt::format("{} study {} --out {} --gpus 0,0", RAMPPI_CLI, study, (d / "x").string()));
+  const Result twice = sh(
+      fmt::format("{} study {} --out {} --gpus 0,0", RAMPPI_CLI, study, (d / "x").string()));
   CHECK(twice.code == 2);
   CHECK(twice.out.find("device 0 is named twice") != std::string::npos);
-  const Result slurm = sh(fmt::format("{} study {} --out {} --gpus 0 --executor slurm --dry-run", RAMPPI_CLI,
-                                      study, (d / "x").string()));
+  const Result slurm = sh(fmt::format("{} study {} --out {} --gpus 0 --executor slurm --dry-run",
+                                      RAMPPI_CLI, study, (d / "x").string()));
   CHECK(slurm.code == 2);
   CHECK(slurm.out.find("--gpus is for --executor local") != std::string::npos);
-  const Result local = sh(fmt::format("{} study {} --out {} --partition gpu", RAMPPI_CLI, study, (d / "x").string()));
+  const Result local = sh(
+      fmt::format("{} study {} --out {} --partition gpu", RAMPPI_CLI, study, (d / "x").string()));
   CHECK(local.code == 2);
   CHECK(local.out.find("--partition: an option of --executor slurm") != std::string::npos);
   fs::remove_all(d);
 }
 
-TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks run as Slurm would, "
-          "--collect equal to a local study, resubmission of the points not finished") {
+TEST_CASE(
+    "ramppi study --executor slurm (a fake sbatch): the scripts, the tasks run as Slurm would, "
+    "--collect equal to a local study, resubmission of the points not finished") {
   const fs::path d = scratch("slurm");
   const FakeSlurm fake(d);
   spit(d / "base.toml", oval_base(3.0));
   spit(d / "tiny.toml", kTiny);
   const std::string study = (d / "tiny.toml").string();
   const fs::path L = d / "local", S = d / "slurm";
-  const Result local = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study, L.string()));
+  const Result local = sh(
+      fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study, L.string()));
   INFO(local.out);
   REQUIRE(local.code == 0);
 
@@ -167,7 +175,8 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   const Result sub = sh(submit);
   INFO(sub.out);
   REQUIRE(sub.code == 0);
-  CHECK(sub.out.find("submitted 4 points as array job 100 (2 tasks, at most 2 at once); job 101 collects") !=
+  CHECK(sub.out.find(
+            "submitted 4 points as array job 100 (2 tasks, at most 2 at once); job 101 collects") !=
         std::string::npos);
   const fs::path s1 = S / "slurm" / "submit-1";
   const auto calls = lines_of(slurp(d / "fake-slurm" / "sbatch.log"));
@@ -175,9 +184,10 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   CHECK(calls[0] == "--parsable " + (s1 / "run.sbatch").string());
   CHECK(calls[1] == "--parsable --dependency=afterany:100 " + (s1 / "collect.sbatch").string());
   const std::string script = slurp(s1 / "run.sbatch");
-  for (const char* line : {"#SBATCH --array=0-1%2\n", "#SBATCH --partition=debug\n", "#SBATCH --time=00:10:00\n",
-                           "#SBATCH --account=abc\n", "#SBATCH --qos=high\n", "#SBATCH --cpus-per-task=1\n",
-                           "study --run-point "}) {
+  for (const char* line :
+       {"#SBATCH --array=0-1%2\n", "#SBATCH --partition=debug\n", "#SBATCH --time=00:10:00\n",
+        "#SBATCH --account=abc\n", "#SBATCH --qos=high\n", "#SBATCH --cpus-per-task=1\n",
+        "study --run-point "}) {
     CAPTURE(line);
     CHECK(script.find(line) != std::string::npos);
   }
@@ -192,7 +202,8 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   CHECK(slurp(S / "manifest.toml").find("config_sha256") != std::string::npos);
   CHECK(!fs::exists(S / "points" / "controller-mppi_seed-2" / "row.csv"));
 
-  const std::string status = fmt::format("{}{} study --status {}", fake.env(), RAMPPI_CLI, S.string());
+  const std::string status = fmt::format("{}{} study --status {}", fake.env(), RAMPPI_CLI,
+                                         S.string());
   fake.queue("100_0|PENDING\n100_1|PENDING\n");
   Result st = sh(status);
   INFO(st.out);
@@ -200,10 +211,12 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   // Submitting again while the array is queued is refused (it would run the points twice).
   const Result again = sh(submit);
   CHECK(again.code == 2);
-  CHECK(again.out.find("array job 100 of an earlier submission is still queued or running") != std::string::npos);
+  CHECK(again.out.find("array job 100 of an earlier submission is still queued or running") !=
+        std::string::npos);
 
   // Task 1, as Slurm runs it.
-  const std::string task = fmt::format("cd {} && SLURM_ARRAY_TASK_ID={{}} bash {}", S.string(), (s1 / "run.sbatch").string());
+  const std::string task = fmt::format("cd {} && SLURM_ARRAY_TASK_ID={{}} bash {}", S.string(),
+                                       (s1 / "run.sbatch").string());
   const Result t1 = sh(fmt::format(fmt::runtime(task), 1));
   INFO(t1.out);
   CHECK(t1.code == 0);
@@ -231,12 +244,15 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   CHECK(resub.out.find("submitted 3 points as array job 102 (1 task") != std::string::npos);
   const fs::path s2 = S / "slurm" / "submit-2";
   CHECK(lines_of(slurp(s2 / "tasks.txt")) ==
-        std::vector<std::string>{"controller-ra_mppi_seed-1 controller-ra_mppi_seed-2 controller-mppi_seed-1"});
+        std::vector<std::string>{
+            "controller-ra_mppi_seed-1 controller-ra_mppi_seed-2 controller-mppi_seed-1"});
   CHECK(slurp(d / "fake-slurm" / "scancel.log") == "101\n");  // the first submission's collect job
-  const Result t0 = sh(fmt::format("cd {} && SLURM_ARRAY_TASK_ID=0 bash {}", S.string(), (s2 / "run.sbatch").string()));
+  const Result t0 = sh(fmt::format("cd {} && SLURM_ARRAY_TASK_ID=0 bash {}", S.string(),
+                                   (s2 / "run.sbatch").string()));
   INFO(t0.out);
   CHECK(t0.code == 0);
-  const Result coll = sh(fmt::format("cd {} && bash {}", S.string(), (s2 / "collect.sbatch").string()));
+  const Result coll = sh(
+      fmt::format("cd {} && bash {}", S.string(), (s2 / "collect.sbatch").string()));
   INFO(coll.out);
   CHECK(coll.code == 0);
   // The same rows as the local study, bit for bit but for the wall-clock columns.
@@ -269,13 +285,16 @@ TEST_CASE("ramppi study --executor slurm (a fake sbatch): the scripts, the tasks
   INFO(allowed.out);
   CHECK(allowed.code == 0);
   CHECK(allowed.out.find("4 to run (4 with a changed config)") != std::string::npos);
-  CHECK(slurp(S / "slurm" / "submit-3" / "run.sbatch").find("#SBATCH --gres=gpu:1\n") != std::string::npos);
-  CHECK(!fs::exists(S / "points" / "controller-mppi_seed-2" / "row.csv"));  // its old result is gone
+  CHECK(slurp(S / "slurm" / "submit-3" / "run.sbatch").find("#SBATCH --gres=gpu:1\n") !=
+        std::string::npos);
+  CHECK(
+      !fs::exists(S / "points" / "controller-mppi_seed-2" / "row.csv"));  // its old result is gone
   fs::remove_all(d);
 }
 
-TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals an uninterrupted run; "
-          "run twice it leaves the bytes; an edited config is refused") {
+TEST_CASE(
+    "a point killed mid-run leaves nothing finished; run again it equals an uninterrupted run; "
+    "run twice it leaves the bytes; an edited config is refused") {
   const fs::path d = scratch("kill");
   const FakeSlurm fake(d);
   spit(d / "base.toml", oval_base(40.0));  // a few seconds of wall time
@@ -283,14 +302,17 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
   const std::string study = (d / "one.toml").string();
   const fs::path L = d / "local", S = d / "fixed";
   const std::string id = "seed-4";
-  REQUIRE(sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study, L.string())).code == 0);
-  REQUIRE(sh(fmt::format("{}{} study {} --out {} --executor slurm", fake.env(), RAMPPI_CLI, study, S.string())).code == 0);
+  REQUIRE(sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, study, L.string()))
+              .code == 0);
+  REQUIRE(sh(fmt::format("{}{} study {} --out {} --executor slurm", fake.env(), RAMPPI_CLI, study,
+                         S.string()))
+              .code == 0);
   const fs::path pd = S / "points" / id;
 
   // Killed (SIGKILL) while it writes its log.
   const Result kill = sh(fmt::format(
       "{1} study --run-point {2} {3} >/dev/null 2>&1 & pid=$!; "
-      "for i in $(seq 1000); do {{ [ -s {0}/log.csv ] || ls {0}/.partial-*/log.csv; }} >/dev/null 2>&1 && break; sleep 0.01; done; "
+      "for i in $(seq 1000); do {{ [ -s {0}/log.csv ] || ls {0}/.partial-*/log.csv*; }} >/dev/null 2>&1 && break; sleep 0.01; done; "
       "sleep 0.2; kill -9 $pid; wait $pid; echo killed $?",
       pd.string(), RAMPPI_CLI, S.string(), id));
   INFO(kill.out);
@@ -300,7 +322,8 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
     CHECK(!fs::exists(pd / f));
   }
   int partial = 0;
-  for (const auto& e : fs::directory_iterator(pd)) partial += e.path().filename().string().rfind(".partial-", 0) == 0;
+  for (const auto& e : fs::directory_iterator(pd))
+    partial += e.path().filename().string().rfind(".partial-", 0) == 0;
   CHECK(partial == 1);
   // (The fake squeue is empty: no task of it is queued.)
   const Result st = sh(fmt::format("{}{} study --status {}", fake.env(), RAMPPI_CLI, S.string()));
@@ -315,17 +338,21 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
   INFO(rerun.out);
   CHECK(rerun.code == 0);
   partial = 0;
-  for (const auto& e : fs::directory_iterator(pd)) partial += e.path().filename().string().rfind(".partial-", 0) == 0;
+  for (const auto& e : fs::directory_iterator(pd))
+    partial += e.path().filename().string().rfind(".partial-", 0) == 0;
   CHECK(partial == 0);
   CHECK(slurp(pd / "log.csv") == slurp(L / "points" / id / "log.csv"));
   CHECK(slurp(pd / "world.json") == slurp(L / "points" / id / "world.json"));
-  CHECK(without_wall_clock(slurp(pd / "row.csv")) == without_wall_clock(slurp(L / "points" / id / "row.csv")));
+  CHECK(without_wall_clock(slurp(pd / "row.csv")) ==
+        without_wall_clock(slurp(L / "points" / id / "row.csv")));
   CHECK(sh(fmt::format("{} study --collect {} --no-plot", RAMPPI_CLI, S.string())).code == 0);
-  CHECK(without_wall_clock(slurp(S / "results.csv")) == without_wall_clock(slurp(L / "results.csv")));
+  CHECK(without_wall_clock(slurp(S / "results.csv")) ==
+        without_wall_clock(slurp(L / "results.csv")));
 
   // Run twice (a requeued task): the point is left as it is, byte for byte.
   std::map<std::string, std::string> before;
-  for (const char* f : {"row.csv", "summary.json", "log.csv", "world.json", "config.toml"}) before[f] = slurp(pd / f);
+  for (const char* f : {"row.csv", "summary.json", "log.csv", "world.json", "config.toml"})
+    before[f] = slurp(pd / f);
   const auto mtime = fs::last_write_time(pd / "row.csv");
   const Result twice = sh(fmt::format("{} study --run-point {} {}", RAMPPI_CLI, S.string(), id));
   CHECK(twice.code == 0);
@@ -359,12 +386,14 @@ good = { }
 bad = { "controller.risk.alpha" = 1.5 }
 )");
   const fs::path out = d / "out";
-  const Result run = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI, (d / "f.toml").string(), out.string()));
+  const Result run = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
+                                    (d / "f.toml").string(), out.string()));
   INFO(run.out);
   CHECK(run.code == 1);
   CHECK(run.out.find("error in setting-bad_seed-1") != std::string::npos);
   CHECK(fs::exists(out / "points" / "setting-good_seed-1" / "summary.json"));
-  CHECK(slurp(out / "points" / "setting-bad_seed-1" / "error.txt").find("alpha") != std::string::npos);
+  CHECK(slurp(out / "points" / "setting-bad_seed-1" / "error.txt").find("alpha") !=
+        std::string::npos);
   const std::string csv = slurp(out / "results.csv");
   CHECK(lines_of(csv).size() == 3);  // both rows, the bad one with its error
   CHECK(csv.find("setting-bad_seed-1,bad,1,true,48,4,0,0,") != std::string::npos);

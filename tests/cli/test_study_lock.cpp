@@ -51,8 +51,8 @@ pid_t start_study(const fs::path& study, const fs::path& out, const fs::path& lo
   if (pid == 0) {
     FILE* f = std::freopen(log.c_str(), "w", stdout);
     if (!f || dup2(fileno(stdout), STDERR_FILENO) < 0) _exit(120);
-    execl(RAMPPI_CLI, RAMPPI_CLI, "study", study.c_str(), "--out", out.c_str(), "--quiet", "--no-plot",
-          static_cast<char*>(nullptr));
+    execl(RAMPPI_CLI, RAMPPI_CLI, "study", study.c_str(), "--out", out.c_str(), "--quiet",
+          "--no-plot", static_cast<char*>(nullptr));
     _exit(121);
   }
   return pid;
@@ -103,30 +103,32 @@ max_off_track_m = 1000.0
   REQUIRE(wait_for(d / "first.log", "to run", 60));
 
   // (bounded: without the lock it would run its 600 s points)
-  const Result second = sh(fmt::format("timeout 30 {} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
-                                       (d / "s.toml").string(), (d / "out").string()));
+  const Result second = sh(fmt::format("timeout 30 {} study {} --out {} --quiet --no-plot",
+                                       RAMPPI_CLI, (d / "s.toml").string(), (d / "out").string()));
   CAPTURE(second.out);
   CHECK(second.code == 1);
-  CHECK(second.out.find(fmt::format("another study is running into {} (pid {};", (d / "out").string(), first)) !=
-        std::string::npos);
+  CHECK(second.out.find(fmt::format("another study is running into {} (pid {};",
+                                    (d / "out").string(), first)) != std::string::npos);
   // The refused study wrote nothing: the running one's results.csv is its own (header only).
   CHECK(slurp(d / "out" / "results.csv").find('\n') == slurp(d / "out" / "results.csv").size() - 1);
   // A dry run only reads: allowed beside the running study, and says so.
-  const Result dry = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI, (d / "s.toml").string(),
-                                    (d / "out").string()));
+  const Result dry = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
+                                    (d / "s.toml").string(), (d / "out").string()));
   CAPTURE(dry.out);
   CHECK(dry.code == 0);
-  CHECK(dry.out.find(fmt::format("a study is running into {} (pid {})", (d / "out").string(), first)) !=
-        std::string::npos);
+  CHECK(dry.out.find(fmt::format("a study is running into {} (pid {})", (d / "out").string(),
+                                 first)) != std::string::npos);
 
   // kill -9: the kernel drops the lock with the process; the folder can be used again.
   kill(first, SIGKILL);
   int status = 0;
   waitpid(first, &status, 0);
   CHECK(WIFSIGNALED(status));
-  std::ofstream(d / "short.toml") << "[study]\nbase = \"base.toml\"\nseeds = [1]\nworkers = 1\n[set]\n\"run.duration_s\" = 0.5\n";
+  std::ofstream(d / "short.toml")
+      << "[study]\nbase = \"base.toml\"\nseeds = [1]\nworkers = 1\n[set]\n\"run.duration_s\" = 0.5\n";
   const Result again = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
-                                      (d / "short.toml").string(), (d / "out").string()));
+                                      (d / "short.toml").string(), (d / "out").string()) +
+                          " --allow-changed");
   CAPTURE(again.out);
   CHECK(again.code == 0);
   fs::remove_all(d);

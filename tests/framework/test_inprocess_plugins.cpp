@@ -58,7 +58,8 @@ u_min = [-1.5, -1.5]
 u_max = [1.5, 1.5]
 threads = 1
 [controller.risk]
-plugin = ")" + metric + R"("
+plugin = ")" +
+         metric + R"("
 bound = 0.05
 penalty = 20.0
 [dynamics]
@@ -105,14 +106,16 @@ TEST_CASE("an in-process risk plugin is named like a file plugin and gives its n
     FAIL("expected a PluginError");
   } catch (const ramppi::PluginError& e) {
     CHECK(e.reason() == ramppi::PluginError::Reason::WrongKind);
-    CHECK(std::string(e.what()).find("is a risk plugin, but a cost plugin is needed") != std::string::npos);
+    CHECK(std::string(e.what()).find("is a risk plugin, but a cost plugin is needed") !=
+          std::string::npos);
   }
 
   // Unregistered: configs loaded later no longer find it.
   CHECK(ramppi::unregister_plugin("inproc_largest"));
   CHECK_FALSE(ramppi::unregister_plugin("inproc_largest"));
   CHECK_THROWS_WITH_AS(ramppi::parse_world_config(config("inproc_largest")),
-                       doctest::Contains("risk plugin 'inproc_largest' not found"), ramppi::ConfigError);
+                       doctest::Contains("risk plugin 'inproc_largest' not found"),
+                       ramppi::ConfigError);
 }
 
 TEST_CASE("register_plugin refuses a descriptor the host could not use") {

@@ -129,7 +129,8 @@ std::vector<ramppi::ValidateContext> dynamics_sizes() {
 // nullptr when the defaults are admissible for ctx, else the validator's message.
 const char* validate_defaults(const ramppi::PluginInstance& inst, ramppi::ValidateContext ctx) {
   const char* problem = nullptr;
-  const ramppi::PluginStatus status = inst.descriptor().validate_params(inst.params(), &ctx, &problem);
+  const ramppi::PluginStatus status = inst.descriptor().validate_params(inst.params(), &ctx,
+                                                                        &problem);
   return status ? status : problem;
 }
 

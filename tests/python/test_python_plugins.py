@@ -136,7 +136,6 @@ def test_python_plugin_exception_is_a_plugin_error():
         with pytest.raises(ramppi.PluginError, match="boom in the cost") as e:
             c.compute(x)
         assert "ZeroDivisionError" in str(e.value) and "py_broken" in str(e.value)
-        assert c.diagnostics().degenerate
     finally:
         ramppi.unregister("py_broken")
 

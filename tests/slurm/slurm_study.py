@@ -248,7 +248,8 @@ t0 = time.monotonic()
 started = False
 while time.monotonic() - t0 < WAIT_S:
     parts = [p for p in os.listdir(pdir) if p.startswith(".partial-")] if os.path.isdir(pdir) else []
-    if any(os.path.exists(os.path.join(pdir, p, "log.csv")) for p in parts):
+    # log.csv is written as log.csv.tmp and renamed when whole (the checked writes).
+    if any(os.path.exists(os.path.join(pdir, p, f)) for p in parts for f in ("log.csv", "log.csv.tmp")):
         started = True
         break
     time.sleep(0.05)
