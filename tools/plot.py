@@ -266,4 +266,11 @@ def main():
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except Exception as e:  # a damaged or half-written folder: one line, not a traceback
+        where = sys.argv[1] if len(sys.argv) > 1 else "?"
+        what = str(e).splitlines()[0] if str(e) else ""
+        print("error: cannot plot {}: {}{}{} (the folder may be damaged or from an older ramppi)".format(
+            where, type(e).__name__, ": " if what else "", what), file=sys.stderr)
+        sys.exit(3)

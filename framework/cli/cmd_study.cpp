@@ -87,7 +87,9 @@ int cmd_plot(const std::string& dir) {
   const std::string cmd = quote(py) + " " + quote(script.string()) + " " + quote(dir);
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
-    fmt::print(stderr, "error: {} failed (exit {})\n", cmd, WEXITSTATUS(rc));
+    // plot.py prints its own one-line error and exits 2 or 3; say more only when it did not.
+    const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    if (code != 2 && code != 3) fmt::print(stderr, "error: {} failed (exit {})\n", cmd, code);
     return 6;
   }
   return 0;

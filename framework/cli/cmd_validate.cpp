@@ -2,12 +2,14 @@
 
 #include "ramppi/sim/world.hpp"
 #include "commands.hpp"
+#include "ramppi/config_reader.hpp"
 #include "ramppi/config.hpp"
 #include "ramppi/sim/simulator.hpp"
 
 namespace ramppi::cli {
 
 int cmd_validate(const std::string& file) {
+  detail::check_input_file(file, "config");  // a regular file within the size cap
   ControllerConfig c = load_world_config(file);
   load_simulation_config(file, c);
   const auto& s = c.settings;

@@ -5,6 +5,7 @@
 
 #include "ramppi/sim/world.hpp"
 #include "commands.hpp"
+#include "ramppi/config_reader.hpp"
 #include "ramppi/error.hpp"
 
 namespace ramppi::cli {
@@ -13,6 +14,8 @@ CommandConfig load_command_config(const std::string& config, const std::vector<s
                                   const std::string& backend, const std::filesystem::path& out_file,
                                   const std::function<void(ControllerConfig&)>& adjust) {
   CommandConfig c;
+  // Read only a regular file within the size cap (not /dev/zero); the loaders read it after.
+  detail::check_input_file(config, "config");
   c.path = config_with_overrides(config, sets, out_file);
   try {
     c.controller = load_world_config(c.path);

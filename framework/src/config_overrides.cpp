@@ -32,6 +32,7 @@ Override make_override(std::string path, const toml::node& value) {
   Override o;
   o.path = std::move(path);
   o.holder.insert_or_assign("v", value);
+  o.source = value.source();  // the copy in holder does not keep it
   return o;
 }
 
@@ -46,7 +47,9 @@ Override parse_override(const std::string& key_value) {
   } catch (const toml::parse_error&) {
     holder.insert_or_assign("v", text);  // a bare word: a string
   }
-  return make_override(key, *holder.get("v"));
+  Override o = make_override(key, *holder.get("v"));
+  o.source = {};  // not from a file: errors name the --set
+  return o;
 }
 
 std::vector<std::string> split_path(const std::string& path) {

@@ -1,4 +1,5 @@
 #include "ramppi/controller.hpp"
+#include "ramppi/config_reader.hpp"
 
 #include <fmt/format.h>
 
@@ -9,6 +10,7 @@ namespace ramppi {
 
 Controller Controller::from_file(const std::filesystem::path& file,
                                  const ConfigExtensions& extensions) {
+  detail::check_input_file(file.string(), "config");  // a regular file within the size cap
   return Controller(load_controller_config(file, extensions));
 }
 

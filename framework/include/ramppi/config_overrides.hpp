@@ -15,6 +15,7 @@ namespace ramppi::detail {
 struct Override {
   std::string path;
   toml::table holder;
+  toml::source_region source;  // where the value was written (empty for --set)
   const toml::node& value() const { return *holder.get("v"); }
 };
 Override make_override(std::string path, const toml::node& value);

@@ -169,6 +169,7 @@ Track make_tile_track(std::string_view moves, const TileTrackOptions& o) {
     bad(fmt::format("spacing_m = {} must be in (0, tile_m / 4]", o.spacing_m));
   auto steps = tile_steps(moves);
   const int n = static_cast<int>(steps.size());
+  check_track_points(static_cast<double>(n) * o.tile_m, o.spacing_m);  // before allocating
   if (o.reverse) {
     std::vector<TileStep> r(n);
     for (int k = 0; k < n; ++k) {

@@ -34,11 +34,12 @@ std::pair<double, double> read_pair(detail::TableReader& r, std::string_view key
 Track load_track(const std::filesystem::path& file) {
   const std::string fname = file.string();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
+  if (!std::filesystem::exists(file, ec))
     throw ConfigError(fmt::format("{}: cannot open the track file: check the path (relative "
                                   "paths are relative to the config that names the file)",
                                   fname));
-  const toml::table root = detail::parse_toml_file(fname);
+  // A regular file within the size cap (not a device, not a folder).
+  const toml::table root = detail::parse_toml(detail::read_input_file(fname, "track"), fname);
   detail::TableReader top(root, fname, "");
   const toml::table* tt = top.get_table("track");
   if (!tt)
@@ -112,6 +113,25 @@ Track load_track(const std::filesystem::path& file) {
     if (interp != "spline" && interp != "linear")
       r.fail("interpolation", "must be \"spline\" (periodic cubic through the points) or \"linear\"");
     r.finish();
+    // Length x resolution before anything is allocated: the points (length / spacing_m) and
+    // the grid (the points' box with the widths and the margin, at cell_m).
+    {
+      double length = 0, minx = xy[0], maxx = xy[0], miny = xy[1], maxy = xy[1];
+      const size_t m = xy.size() / 2;
+      for (size_t i = 0; i < m; ++i) {
+        const size_t j = (i + 1) % m;
+        length += std::hypot(xy[2 * j] - xy[2 * i], xy[2 * j + 1] - xy[2 * i + 1]);
+        minx = std::min(minx, xy[2 * i]), maxx = std::max(maxx, xy[2 * i]);
+        miny = std::min(miny, xy[2 * i + 1]), maxy = std::max(maxy, xy[2 * i + 1]);
+      }
+      const double pad = 2 * (*std::max_element(hw.begin(), hw.end()) + margin);
+      try {
+        check_track_points(length, spacing);
+        check_grid_cells(maxx - minx + pad, maxy - miny + pad, cell);
+      } catch (const ConfigError& e) {
+        r.fail("centreline", fmt::format("track '{}': {}", name, e.what()));
+      }
+    }
     return wrap("centreline", [&] {
       std::vector<float> fxy(xy.begin(), xy.end()), fhw(hw.begin(), hw.end());
       clean_polyline(fxy, &fhw, "centreline");
@@ -162,14 +182,29 @@ Track load_track(const std::filesystem::path& file) {
   o.grid_margin_m = static_cast<float>(margin);
   o.spacing_m = static_cast<float>(spacing);
   const std::string moves = r.get_string("tiles").value();
+  o.tile_m = static_cast<float>(r.float_or("tile_m", 0.6));
+  r.require(o.tile_m > 0 && o.tile_m <= 100, "tile_m", "must be in (0, 100] m");
+  // One tile per move: the length is known before the moves are walked.
+  try {
+    check_track_points(static_cast<double>(moves.size()) * o.tile_m, spacing);
+  } catch (const ConfigError& e) {
+    r.fail("tiles", fmt::format("track '{}': {} moves of tile_m = {} m: {}", name, moves.size(), o.tile_m, e.what()));
+  }
   std::vector<TileStep> steps;
   try {
     steps = tile_steps(moves);
   } catch (const ConfigError& e) {
     r.fail("tiles", e.what());
   }
-  o.tile_m = static_cast<float>(r.float_or("tile_m", 0.6));
-  r.require(o.tile_m > 0 && o.tile_m <= 100, "tile_m", "must be in (0, 100] m");
+  // Length x resolution before anything is allocated (a tile's centreline is at most tile_m).
+  try {
+    int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
+    for (const TileStep& t : steps)
+      i0 = std::min(i0, t.i), i1 = std::max(i1, t.i), j0 = std::min(j0, t.j), j1 = std::max(j1, t.j);
+    check_grid_cells((i1 - i0 + 1.0) * o.tile_m + 2 * margin, (j1 - j0 + 1.0) * o.tile_m + 2 * margin, cell);
+  } catch (const ConfigError& e) {
+    r.fail("tiles", fmt::format("track '{}': {}", name, e.what()));
+  }
   o.corner_radius_m = static_cast<float>(r.float_or("corner_radius_m", o.tile_m / 2));
   r.require(o.corner_radius_m > 0 && o.corner_radius_m <= o.tile_m / 2 + 1e-6f, "corner_radius_m",
             fmt::format("must be in (0, tile_m / 2 = {}] m", o.tile_m / 2));

@@ -12,6 +12,24 @@
 
 namespace ramppi::detail {
 
+void check_track_points(double length_m, double spacing_m) {
+  const double n = length_m / spacing_m;
+  if (!(n <= kMaxTrackPoints))
+    bad(fmt::format("the centreline is {:.6g} m long: at spacing_m = {} that is {:.3g} points, more "
+                    "than the {:.0f} a track may have (length / spacing_m); use a larger spacing_m "
+                    "or check the coordinates (m)",
+                    length_m, spacing_m, n, kMaxTrackPoints));
+}
+
+void check_grid_cells(double width_m, double height_m, double cell_m) {
+  const double cells = std::ceil(width_m / cell_m) * std::ceil(height_m / cell_m);
+  if (!(cells <= kMaxGridCells))
+    bad(fmt::format("the track's grid would cover {:.6g} x {:.6g} m: at cell_m = {} that is {:.3g} "
+                    "cells, more than the {:.0f} allowed; use a larger cell_m or check the "
+                    "coordinates (m)",
+                    width_m, height_m, cell_m, cells, kMaxGridCells));
+}
+
 // Drops repeated consecutive points and a repeated end point; checks finiteness.
 void clean_polyline(std::vector<float>& xy, std::vector<float>* per_point, const char* what) {
   if (xy.size() % 2 != 0) bad(fmt::format("{}: the point list has an odd number of values", what));
@@ -41,6 +59,9 @@ void clean_polyline(std::vector<float>& xy, std::vector<float>* per_point, const
 
 // Uniform resampling of a closed polyline: n points, the first at arclength `start`.
 std::vector<double> resample_closed(const std::vector<double>& xy, double start, int n) {
+  if (!(n >= 1 && n <= kMaxTrackPoints))
+    bad(fmt::format("a resampled centreline of {} points: more than the {:.0f} a track may have", n,
+                    kMaxTrackPoints));
   const int m = static_cast<int>(xy.size() / 2);
   std::vector<double> cum(m + 1, 0.0);
   for (int i = 0; i < m; ++i) {
@@ -161,11 +182,9 @@ void finish_track(Track& t, float cell, float margin, double window) {
   const double miny = *std::min_element(ref.y.begin(), ref.y.end()) - hwmax - margin;
   const double maxy = *std::max_element(ref.y.begin(), ref.y.end()) + hwmax + margin;
   t.cell = cell;
+  check_grid_cells(maxx - minx, maxy - miny, cell);
   t.nx = static_cast<int>(std::ceil((maxx - minx) / cell));
   t.ny = static_cast<int>(std::ceil((maxy - miny) / cell));
-  if (static_cast<double>(t.nx) * t.ny > 4.0e7)
-    bad(fmt::format("track '{}': the grid would have {} x {} cells; use a larger cell_m", t.name,
-                    t.nx, t.ny));
   t.x0 = static_cast<float>(minx);
   t.y0 = static_cast<float>(miny);
   t.grid.assign(static_cast<size_t>(t.nx) * t.ny * 3, 0.f);
@@ -191,10 +210,13 @@ std::vector<double> spline_closed(const std::vector<double>& xy, double spacing,
                                   std::vector<std::pair<int, double>>* where) {
   const int n = static_cast<int>(xy.size() / 2);
   std::vector<double> h(n);
+  double length = 0;
   for (int i = 0; i < n; ++i) {
     const int j = (i + 1) % n;
     h[i] = std::hypot(xy[2 * j] - xy[2 * i], xy[2 * j + 1] - xy[2 * i + 1]);
+    length += h[i];
   }
+  check_track_points(length, spacing);
   Eigen::SparseMatrix<double> A(n, n);
   std::vector<Eigen::Triplet<double>> trip;
   for (int i = 0; i < n; ++i) {

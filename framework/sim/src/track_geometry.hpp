@@ -267,6 +267,15 @@ constexpr double kBucket = 0.05;  // m, bucket of the segment index
 
 [[noreturn]] inline void bad(const std::string& msg) { throw ConfigError(msg); }
 
+// What a track may cost in memory, checked before anything is allocated: at most this many
+// centreline points (length / spacing_m; about 200 bytes each with the index) and grid cells
+// (the walls' box plus the margin at cell_m; 12 bytes each).
+constexpr double kMaxTrackPoints = 1e6;
+constexpr double kMaxGridCells = 4e7;
+// Throws ConfigError saying which of length x resolution is too large, and what to change.
+void check_track_points(double length_m, double spacing_m);
+void check_grid_cells(double width_m, double height_m, double cell_m);
+
 // Drops repeated consecutive points and a repeated end point; checks finiteness.
 void clean_polyline(std::vector<float>& xy, std::vector<float>* per_point, const char* what);
 // n points at equal spacing along the closed polyline xy (doubles), from progress `start`.

@@ -33,7 +33,7 @@ std::string resume_identity(const std::string& config_text) {
 }
 
 std::vector<Point> make_points(const Study& st) {
-  toml::table base = detail::parse_toml_file(st.base.string());
+  toml::table base = detail::parse_toml(detail::read_input_file(st.base.string(), "config"), st.base.string());
   absolutize(base, fs::absolute(st.base).parent_path());
   const int hw = std::max(1u, std::thread::hardware_concurrency());
   const int workers = st.workers > 0 ? st.workers : hw;
@@ -41,6 +41,12 @@ std::vector<Point> make_points(const Study& st) {
   std::set<std::string> seen;
   std::vector<size_t> idx(st.axes.size(), 0);
   const std::string where = st.file.string();
+  // Where an override was written: its line and column in the study file, else --set.
+  auto where_of = [&](const Override& o) {
+    const toml::source_region& r = o.source;
+    if (r.path && r.begin.line > 0) return detail::where(*r.path, r);
+    return fmt::format("--set {}", o.path);
+  };
   while (true) {
     for (long long seed : st.seeds) {
       toml::table doc = base;
@@ -52,13 +58,13 @@ std::vector<Point> make_points(const Study& st) {
         set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s), where);
       }
       for (const auto& o : st.sets)
-        if (o.path != "risk") set_path(doc, o.path, o.value(), where);
+        if (o.path != "risk") set_path(doc, o.path, o.value(), where_of(o));
       // The risk flag first: MPPI points skip the axes under controller.risk.
       bool risk = true;
       auto apply_risk = [&](const Override& o) {
         if (o.path != "risk") return false;
         auto b = o.value().as_boolean();
-        if (!b) throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where, node_label(o.value())));
+        if (!b) throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where_of(o), node_label(o.value())));
         risk = b->get();
         return true;
       };
@@ -77,7 +83,7 @@ std::vector<Point> make_points(const Study& st) {
         }
         p.labels.push_back(lv.label);
         for (const auto& o : lv.overrides)
-          if (o.path != "risk" && (risk || !touches_risk(o))) set_path(doc, o.path, o.value(), where);
+          if (o.path != "risk" && (risk || !touches_risk(o))) set_path(doc, o.path, o.value(), where_of(o));
       }
       for (const auto& k : st.seed_keys) set_path(doc, k, toml::value<int64_t>(seed), where);
       absolutize(doc, st.dir);

@@ -109,7 +109,7 @@ Study load_study(const StudyOptions& o) {
   st.file = o.file;
   st.dir = fs::absolute(o.file).parent_path();
   const std::string source = o.file.string();
-  toml::table doc = detail::parse_toml_file(source);
+  toml::table doc = detail::parse_toml(detail::read_input_file(source, "study"), source);
   TableReader top(doc, source, "");
   const toml::table* s = top.get_table("study");
   if (!s) top.fail_here("a study file needs a [study] table with base = \"<config file>\"");
@@ -117,7 +117,23 @@ Study load_study(const StudyOptions& o) {
   auto base = r.get_string("base");
   if (!base) r.fail_here("[study] needs base = \"<config file>\" (relative to the study file)");
   st.base = fs::path(*base).is_absolute() ? fs::path(*base) : st.dir / *base;
-  if (!fs::exists(st.base)) r.fail("base", fmt::format("{} does not exist", st.base.string()));
+  {
+    // Checked here, at the key: a missing file, a device (/dev/zero), a path too long.
+    std::error_code ec;
+    const fs::file_status fst = fs::status(st.base, ec);
+    if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+      r.fail("base", fmt::format("{}: {}{}", st.base.string(), ec.message(),
+                                 ec == std::errc::filename_too_long ? ": use a shorter path" : ""));
+    if (!fs::exists(fst)) r.fail("base", fmt::format("{} does not exist", st.base.string()));
+    if (!fs::is_regular_file(fst))
+      r.fail("base", fmt::format("{} is not a regular file (a folder or a device): give a config file",
+                                 st.base.string()));
+    try {
+      detail::check_input_file(st.base.string(), "config");
+    } catch (const ConfigError& e) {
+      r.fail("base", e.what());
+    }
+  }
   if (auto a = r.get_array("seeds")) {
     st.seeds.clear();
     for (auto& n : *a) {
@@ -157,8 +173,8 @@ Study load_study(const StudyOptions& o) {
     for (auto& [p, v] : flat) {
       auto a = v->as_array();
       if (!a || a->empty())
-        throw ConfigError(fmt::format("{}:{}: grid.\"{}\": write the values as a non-empty list",
-                                      source, line_of(*v), p));
+        throw ConfigError(fmt::format("{}: grid.\"{}\": write the values as a non-empty list",
+                                      detail::where(source, v->source()), p));
       Axis ax;
       ax.name = p;
       ax.short_name = short_name(p);
@@ -171,15 +187,15 @@ Study load_study(const StudyOptions& o) {
     for (auto& [name, node] : ordered(*vs)) {
       auto t = node->as_table();
       if (!t || t->empty())
-        throw ConfigError(fmt::format("{}:{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
-                                      source, line_of(*node), name));
+        throw ConfigError(fmt::format("{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
+                                      detail::where(source, node->source()), name));
       // The axis name becomes a column of results.csv beside the study's own columns.
       if (name == "id" || name == "seed" || name == "risk" ||
           std::find(kMetricColumns.begin(), kMetricColumns.end(), name) != kMetricColumns.end())
-        throw ConfigError(fmt::format("{}:{}: [variants.{}]: '{}' is a column of results.csv "
+        throw ConfigError(fmt::format("{}: [variants.{}]: '{}' is a column of results.csv "
                                       "already (the study's own); name the axis otherwise, "
                                       "e.g. [variants.setting]",
-                                      source, line_of(*node), name, name));
+                                      detail::where(source, node->source()), name, name));
       Axis ax;
       ax.name = name;
       ax.short_name = name;
@@ -187,9 +203,9 @@ Study load_study(const StudyOptions& o) {
       for (auto& [vname, vnode] : ordered(*t)) {
         auto vt = vnode->as_table();
         if (!vt)
-          throw ConfigError(fmt::format("{}:{}: variants.{}.{}: write the variant as a table of "
+          throw ConfigError(fmt::format("{}: variants.{}.{}: write the variant as a table of "
                                         "overrides, {{ \"key\" = value, ... }}",
-                                        source, line_of(*vnode), name, vname));
+                                        detail::where(source, vnode->source()), name, vname));
         // Each entry of a variant is one override, its value as it stands (a table replaces
         // the whole table there: "disturbance" = { plugin = "uniform", ... }).
         Level lv{vname, {}};
