@@ -1,0 +1,11 @@
+# The loaders' libFuzzer target (tools/fuzz.sh builds it with clang, -DRAMPPI_FUZZ=ON).
+option(RAMPPI_FUZZ "Build the libFuzzer target fuzz_loaders (needs clang)" OFF)
+if(RAMPPI_FUZZ)
+  add_executable(fuzz_loaders fuzz_loaders.cpp)
+  target_link_libraries(fuzz_loaders PRIVATE ramppi_framework ramppi_sim ramppi_study fmt::fmt)
+  target_include_directories(fuzz_loaders PRIVATE ${PROJECT_SOURCE_DIR}/framework/study/src)
+  target_compile_definitions(fuzz_loaders PRIVATE RAMPPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(fuzz_loaders PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_loaders PRIVATE -fsanitize=fuzzer)
+  add_dependencies(fuzz_loaders ramppi_plugins)
+endif()
