@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # Installs what ramppi builds and runs with, from Debian's packages (run as root, or with sudo).
 # The CUDA toolkit is optional (found at /usr/local/cuda); without it the CPU backend builds.
-# --slurm also installs Slurm and munge (slurm-wlm, munge) for the Slurm executor's test.
+# --slurm also installs Debian's Slurm (the parts of slurm-wlm that a one-node cluster uses:
+# slurmctld, slurmd, slurm-client) and munge, for the Slurm executor's test (tests/slurm).
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
       doctest-dev librandom123-dev libcli11-dev python3 python3-matplotlib python3-numpy binutils)
 for a in "$@"; do
   case "$a" in
-    --slurm) pkgs+=(slurm-wlm munge) ;;
+    --slurm) pkgs+=(slurmctld slurmd slurm-client munge) ;;
     *) echo "install_deps.sh: unknown option $a (--slurm)" >&2; exit 2 ;;
   esac
 done

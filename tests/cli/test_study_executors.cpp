@@ -339,7 +339,7 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
   // A config edited after it was fixed: the point is refused, and no longer counts as finished.
   spit(pd / "config.toml", before["config.toml"] + "# edited\n");
   const Result edited = sh(fmt::format("{} study --run-point {} {}", RAMPPI_CLI, S.string(), id));
-  CHECK(edited.code == 2);
+  CHECK(edited.code == 1);
   CHECK(edited.out.find("not the config fixed for point seed-4") != std::string::npos);
   const Result bad_id = sh(fmt::format("{} study --run-point {} nope", RAMPPI_CLI, S.string()));
   CHECK(bad_id.code == 2);

@@ -227,7 +227,7 @@ again = run([ramppi, "study", tiny, "--out", S, "--executor", "slurm"]).stdout
 check("nothing to submit" in again, "submitted again when finished: nothing to submit")
 
 # ---- 2. faults: a point that cannot run, a task cancelled mid-point, resubmission
-write("long.toml", base(40.0))
+write("long.toml", base(60.0))
 faults = write("faults.toml", """
 [study]
 base = "long.toml"

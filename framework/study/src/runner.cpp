@@ -44,7 +44,15 @@ int run_study_points(const fs::path& dir, const std::vector<std::string>& ids, b
   }
   int errors = 0;
   for (size_t i : which) {
-    const PointRun run = run_point(f, i);
+    // A point that cannot start (its config edited, its folder unwritable) does not stop the
+    // others of the task.
+    PointRun run;
+    try {
+      run = run_point(f, i);
+    } catch (const std::exception& e) {
+      run.ran = run.error = true;
+      run.message = e.what();
+    }
     const RunSummary& s = run.summary;
     if (!run.ran) {
       if (!quiet) fmt::print("{}: finished already, left as it is\n", f.points[i].id);
