@@ -310,8 +310,8 @@ Prepared prepare_study(const StudyOptions& o, const Executor& ex, bool write) {
     p.config_text.clear();
     const fs::path pd = dir / "points" / p.id;
     const std::string existing = read_text(pd / "config.toml");
-    const bool same = !existing.empty() && resume_identity(existing) == resume_identity(points[i].config_text) &&
-                      !resume_identity(existing).empty();
+    const std::string identity = existing.empty() ? std::string() : resume_identity(existing);
+    const bool same = !identity.empty() && identity == resume_identity(points[i].config_text);
     if (had_manifest && old.index_of(p.id) < 0) added.push_back(p.id);
     p.config_sha256 = sha256_hex(same ? existing : points[i].config_text);
     const RowFile row = same ? read_row(f, i) : RowFile{};

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The local executor on one GPU against the runner before it (issue 16's measurement): one
+# small paper-size grid (configs/studies/risk_grid_speed.toml: C_u x alpha, 9 RA-MPPI points
+# and the MPPI baseline, 3 laps, M 1024 x N 300, fast math) run by
+#   BASE  a build of the commit before the executors (today's runner: all points at once on
+#         the GPU, workers = cores capped at the points),
+#   NEW   this build the same way (no --gpus), with --gpus 0 (one run at a time on device 0),
+#         and with --gpus 0 --workers W (W at once, as BASE does);
+# wall time of each and results.csv compared (wall-clock columns aside). Then --gpus all, and
+# controller.cuda.device = 1 on a machine of one GPU (an error that says so).
+# Builds carried from the CPU machine: NEW (default build-cuda) and BASE (default build-base),
+# their libraries found beside the binaries, libfmt and libtomlplusplus in NEW/deps.
+#   bench/gpu_executors.sh [NEW BASE]
+set -u
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+new=${1:-build-cuda} base=${2:-build-base}
+OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
+export RAMPPI_CACHE_DIR=/tmp/jit-cache
+run_new() { env LD_LIBRARY_PATH="$root/$new/framework:$root/$new/deps" "./$new/ramppi" "$@"; }
+run_base() { env LD_LIBRARY_PATH="$root/$base/framework:$root/$new/deps" "./$base/ramppi" "$@"; }
+nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
+study=configs/studies/risk_grid_speed.toml
+sets=(--set controller.backend=cuda --set controller.samples=1024 --set controller.rollouts=300
+      --set controller.cuda.fast_math=true --set run.log_every=4 --quiet --no-plot)
+masked() {  # results.csv without wall_s and iteration_ms_*
+  python3 - "$1" <<'EOF'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+wall = [i for i, h in enumerate(rows[0]) if h == "wall_s" or h.startswith("iteration_ms")]
+for r in rows[1:]:
+    for i in wall: r[i] = "*"
+w = csv.writer(sys.stdout, lineterminator="\n")
+for r in rows: w.writerow(r)
+EOF
+}
+timed() {  # LABEL COMMAND...
+  local label=$1; shift
+  local t0=$(date +%s.%N)
+  "$@" > "$OUTDIR/$label.txt" 2>&1
+  local rc=$?
+  printf '%-28s rc=%d wall %.1f s  (%s)\n' "$label" $rc "$(awk "BEGIN { print $(date +%s.%N) - $t0 }")" \
+    "$(grep -m1 -o '[0-9]* workers.*' "$OUTDIR/$label.txt")"
+}
+# A first run of each kernel compiles it (the cache then serves every run): warm it outside the timings.
+run_new study $study --out /tmp/warm --seeds 9 --laps 1 "${sets[@]}" > /dev/null 2>&1
+{
+timed base            run_base study $study --out /tmp/base "${sets[@]}"
+timed new             run_new study $study --out /tmp/new "${sets[@]}"
+timed new-gpus0       run_new study $study --out /tmp/new-gpus0 --gpus 0 "${sets[@]}"
+w=$(grep -o '[0-9]* workers' "$OUTDIR/base.txt" | head -1 | cut -d' ' -f1)
+timed new-gpus0-workers run_new study $study --out /tmp/new-gpus0-w --gpus 0 --workers "${w:-10}" "${sets[@]}"
+timed base-again      run_base study $study --out /tmp/base2 "${sets[@]}"
+masked /tmp/base/results.csv > /tmp/base.masked
+for d in base2 new new-gpus0 new-gpus0-w; do
+  masked /tmp/$d/results.csv > /tmp/$d.masked
+  if cmp -s /tmp/base.masked /tmp/$d.masked; then echo "results.csv $d = base (bit for bit, wall-clock columns aside), $(($(wc -l < /tmp/$d/results.csv) - 1)) rows"
+  else echo "results.csv $d DIFFERS from base:"; diff /tmp/base.masked /tmp/$d.masked | head -8; fi
+done
+grep -h "GPU 0" "$OUTDIR/new-gpus0.txt" | head -3
+run_new study $study --out /tmp/all --seeds 9 --laps 1 --gpus all "${sets[@]}" 2>&1 | grep -E "workers|GPU" | head -3
+run_new run configs/ra_mppi_race_speed.toml --out /tmp/dev1 --set controller.backend=cuda \
+  --set controller.cuda.device=1 --duration 1 --quiet > /tmp/dev1.txt 2>&1
+echo "controller.cuda.device = 1: rc=$? $(tail -1 /tmp/dev1.txt)"
+} 2>&1 | tee "$OUTDIR/summary.txt"
+cp /tmp/base/results.csv "$OUTDIR/results_base.csv"; cp /tmp/new-gpus0/results.csv "$OUTDIR/results_new_gpus0.csv"
