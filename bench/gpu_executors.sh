@@ -17,22 +17,16 @@ cd "$root"
 new=${1:-build-cuda} base=${2:-build-base}
 OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
 export RAMPPI_CACHE_DIR=/tmp/jit-cache
-run_new() { env LD_LIBRARY_PATH="$root/$new/framework:$root/$new/deps" "./$new/ramppi" "$@"; }
-run_base() { env LD_LIBRARY_PATH="$root/$base/framework:$root/$new/deps" "./$base/ramppi" "$@"; }
+libs() { echo "$root/$1/framework:$root/$1/framework/sim:$root/$1/framework/study:$root/$new/deps"; }
+run_new() { env LD_LIBRARY_PATH="$(libs "$new")" "./$new/ramppi" "$@"; }
+run_base() { env LD_LIBRARY_PATH="$(libs "$base")" "./$base/ramppi" "$@"; }
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 study=configs/studies/risk_grid_speed.toml
 sets=(--set controller.backend=cuda --set controller.samples=1024 --set controller.rollouts=300
       --set controller.cuda.fast_math=true --set run.log_every=4 --quiet --no-plot)
-masked() {  # results.csv without wall_s and iteration_ms_*
-  python3 - "$1" <<'EOF'
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-wall = [i for i, h in enumerate(rows[0]) if h == "wall_s" or h.startswith("iteration_ms")]
-for r in rows[1:]:
-    for i in wall: r[i] = "*"
-w = csv.writer(sys.stdout, lineterminator="\n")
-for r in rows: w.writerow(r)
-EOF
+masked() {  # results.csv without wall_s and iteration_ms_* (split at every comma: alike for both)
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "wall_s" || $i ~ /^iteration_ms/) w[i] = 1; print; next }
+           { for (i in w) $i = "*"; print }' OFS=, "$1"
 }
 timed() {  # LABEL COMMAND...
   local label=$1; shift
