@@ -6,16 +6,21 @@
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
       doctest-dev librandom123-dev libcli11-dev python3 python3-matplotlib python3-numpy binutils)
+slurm=()
 for a in "$@"; do
   case "$a" in
-    --slurm) pkgs+=(slurmctld slurmd slurm-client munge) ;;
+    --slurm) slurm=(slurmctld slurmd slurm-client munge) ;;
     *) echo "install_deps.sh: unknown option $a (--slurm)" >&2; exit 2 ;;
   esac
 done
-missing=()
+missing=() missing_slurm=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
-if [ ${#missing[@]} -gt 0 ]; then
+for p in "${slurm[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing_slurm+=("$p"); done
+if [ ${#missing[@]} -gt 0 ] || [ ${#missing_slurm[@]} -gt 0 ]; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  [ ${#missing[@]} -eq 0 ] || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  # Without the recommended plugin packages (influxdb, hdf5, rocm, ...): 8 packages, not 39.
+  [ ${#missing_slurm[@]} -eq 0 ] ||
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing_slurm[@]}"
 fi
