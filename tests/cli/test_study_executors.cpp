@@ -291,10 +291,13 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
   const Result kill = sh(fmt::format(
       "{1} study --run-point {2} {3} >/dev/null 2>&1 & pid=$!; "
       "for i in $(seq 1000); do {{ [ -s {0}/log.csv ] || ls {0}/.partial-*/log.csv; }} >/dev/null 2>&1 && break; sleep 0.01; done; "
-      "sleep 0.2; kill -9 $pid; wait $pid; echo killed $?",
-      pd.string(), RAMPPI_CLI, S.string(), id));
+      "{4}{1} study --status {2}; sleep 0.2; kill -9 $pid; wait $pid; echo killed $?",
+      pd.string(), RAMPPI_CLI, S.string(), id, fake.env()));
   INFO(kill.out);
   REQUIRE(kill.out.find("killed 137") != std::string::npos);
+  // While it ran: running, on this host, with its pid.
+  CHECK(kill.out.find("1 point: 0 done, 1 running, 0 failed, 0 pending") != std::string::npos);
+  CHECK(kill.out.find("running  seed-4: on ") != std::string::npos);
   for (const char* f : {"row.csv", "summary.json", "log.csv", "world.json"}) {
     CAPTURE(f);
     CHECK(!fs::exists(pd / f));
@@ -305,7 +308,7 @@ TEST_CASE("a point killed mid-run leaves nothing finished; run again it equals a
   // (The fake squeue is empty: no task of it is queued.)
   const Result st = sh(fmt::format("{}{} study --status {}", fake.env(), RAMPPI_CLI, S.string()));
   INFO(st.out);
-  CHECK(st.out.find("1 points: 0 done, 0 running, 1 failed, 0 pending") != std::string::npos);
+  CHECK(st.out.find("1 point: 0 done, 0 running, 1 failed, 0 pending") != std::string::npos);
   const Result coll = sh(fmt::format("{} study --collect {} --no-plot", RAMPPI_CLI, S.string()));
   CHECK(coll.code == 1);
   CHECK(lines_of(slurp(S / "results.csv")).size() == 1);  // the header: no torn row

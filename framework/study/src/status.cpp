@@ -114,8 +114,9 @@ int print_study_status(const fs::path& dir) {
     ++count[l.state];
     out.push_back(l);
   }
-  fmt::print("study {} ({}): {} points: {} done, {} running, {} failed, {} pending\n", dir.string(),
-             f.study_file, f.points.size(), count[done], count[running], count[failed], count[pending]);
+  fmt::print("study {} ({}): {} point{}: {} done, {} running, {} failed, {} pending\n", dir.string(),
+             f.study_file, f.points.size(), f.points.size() == 1 ? "" : "s", count[done], count[running],
+             count[failed], count[pending]);
   if (!jobs.empty())
     fmt::print("Slurm jobs: {} ({})\n", fmt::join(jobs, ", "),
                q.squeue || q.sacct ? fmt::format("states from{}{}", q.squeue ? " squeue" : "",
