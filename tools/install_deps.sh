@@ -1,22 +1,28 @@
 #!/usr/bin/env bash
 # Installs what ramppi builds and runs with, from Debian's packages (run as root, or with sudo).
 # The CUDA toolkit is optional (found at /usr/local/cuda); without it the CPU backend builds.
-# --slurm also installs Slurm and munge (slurm-wlm, munge) for the Slurm executor's test.
+# --slurm also installs Debian's Slurm (the parts of slurm-wlm that a one-node cluster uses:
+# slurmctld, slurmd, slurm-client) and munge, for the Slurm executor's test (tests/slurm).
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config clang-format libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
       doctest-dev librandom123-dev libcli11-dev python3 python3-matplotlib python3-numpy binutils
       # the Python package (python/, docs/python.md): bindings, its tests, pip install .
       pybind11-dev python3-dev python3-pandas python3-pytest python3-venv python3-pip)
+slurm=()
 for a in "$@"; do
   case "$a" in
-    --slurm) pkgs+=(slurm-wlm munge) ;;
+    --slurm) slurm=(slurmctld slurmd slurm-client munge) ;;
     *) echo "install_deps.sh: unknown option $a (--slurm)" >&2; exit 2 ;;
   esac
 done
-missing=()
+missing=() missing_slurm=()
 for p in "${pkgs[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
-if [ ${#missing[@]} -gt 0 ]; then
+for p in "${slurm[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing_slurm+=("$p"); done
+if [ ${#missing[@]} -gt 0 ] || [ ${#missing_slurm[@]} -gt 0 ]; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
   $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  [ ${#missing[@]} -eq 0 ] || DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}"
+  # Without the recommended plugin packages (influxdb, hdf5, rocm, ...): 8 packages, not 39.
+  [ ${#missing_slurm[@]} -eq 0 ] ||
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing_slurm[@]}"
 fi
