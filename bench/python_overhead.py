@@ -73,6 +73,39 @@ def overhead(repeat, n):
         print(f"| {name} | {cpp_us:.2f} | {py_us:.2f} | {py_us - cpp_us:.2f} |")
 
 
+def cuda(repeat, n):
+    """The same comparison on the CUDA backend, for the benchmark configs (where there is one)."""
+    print()
+    print("## overhead per compute() on the CUDA backend (fastest of interleaved rounds)")
+    bicycle = ROOT / "configs" / "bench" / "ra_mppi_bicycle.toml"
+    cases = {"MPPI unicycle M 2048 K 100": (UNICYCLE, {}),
+             "RA-MPPI bicycle M 1024 N 300 K 30, fast math": (bicycle, {"controller.cuda.fast_math": True})}
+    print("| config | C++ loop us/call | Python loop us/call | overhead us |")
+    print("|---|---|---|---|")
+    for name, (cfg, ov) in cases.items():
+        try:
+            c = ramppi.Controller.from_file(cfg, overrides={**ov, "controller.backend": "cuda"})
+        except ramppi.BackendError as e:
+            print(f"| {name} | no CUDA backend: {str(e).splitlines()[0]} | | |")
+            return
+        x = np.zeros(c.state_size)
+        if c.state_size == 6:
+            x = np.array([2.22, 1.6, -1.5708, 1.0, 0.0, 0.0])
+        x32 = x.astype(np.float32)
+        for _ in range(50):
+            c.compute(x)
+        cpp, py = [], []
+        for _ in range(4 * repeat):
+            cpp.append(c.bench_cpp(x32, n))
+            t0 = time.perf_counter()
+            for _ in range(n):
+                c.compute(x)
+            py.append(time.perf_counter() - t0)
+        cpp_us, py_us = min(cpp) / n * 1e6, min(py) / n * 1e6
+        print(f"| {name} | {cpp_us:.1f} | {py_us:.1f} | {py_us - cpp_us:.1f} |")
+    print(f"({c.backend_info})")
+
+
 def threads(repeat, n):
     print()
     print("## two controllers, two Python threads (each controller 1 worker thread)")
@@ -157,7 +190,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--cpus", help="run on these cores only, e.g. 0,1 (a 2-core machine's share)")
-    ap.add_argument("--only", choices=["overhead", "threads", "plugin"], help="one part")
+    ap.add_argument("--only", choices=["overhead", "threads", "plugin", "cuda"], help="one part")
     a = ap.parse_args()
     if a.cpus:
         os.sched_setaffinity(0, {int(c) for c in a.cpus.split(",")})
@@ -165,11 +198,12 @@ def main():
           f"from {Path(ramppi.__file__).parent}")
     if a.only:
         {"overhead": lambda: overhead(a.repeat, 200), "threads": lambda: threads(a.repeat, 20),
-         "plugin": lambda: plugin_cost(a.repeat, 5)}[a.only]()
+         "plugin": lambda: plugin_cost(a.repeat, 5), "cuda": lambda: cuda(a.repeat, 100)}[a.only]()
         return
     overhead(a.repeat, 200)
     threads(a.repeat, 20)
     plugin_cost(a.repeat, 5)
+    cuda(a.repeat, 100)
 
 
 if __name__ == "__main__":
