@@ -2,7 +2,7 @@
 # the CPU machine (the device image has no Debian packages: build/deps holds libfmt and
 # libtomlplusplus). Works from wherever the checkout is: it changes to the checkout that holds
 # this script and finds the build's libraries there (the plugins and the CUDA backend are found
-# beside libramppi_framework.so). The test binaries read their configs from the source folder
+# beside libramppi.so). The test binaries read their configs from the source folder
 # the build was configured in (a compiled-in path): configure the build in a checkout at the
 # same path as the device's, or expect test_cuda to fail to find its configs.
 # Sets root (the checkout), OUTDIR ($OUT, what comes back), b (the ramppi binary), cfg (the
@@ -13,7 +13,7 @@
 #                            with that build's own libraries
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
-export LD_LIBRARY_PATH="$root/build/framework:$root/build/deps${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
+export LD_LIBRARY_PATH="$root/build/framework:$root/build/framework/sim:$root/build/framework/study:$root/build/deps${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 export RAMPPI_CACHE_DIR=/tmp/jit-cache
 configured=$(sed -n 's/^ramppi_SOURCE_DIR:STATIC=//p' build/CMakeCache.txt 2>/dev/null)
 if [ -n "$configured" ] && [ "$configured" != "$root" ]; then
