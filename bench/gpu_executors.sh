@@ -6,7 +6,8 @@
 #         the GPU, workers = cores capped at the points),
 #   NEW   this build the same way (no --gpus), with --gpus 0 (one run at a time on device 0),
 #         and with --gpus 0 --workers W (W at once, as BASE does);
-# wall time of each and results.csv compared (wall-clock columns aside). Then --gpus all, and
+# wall time of each (at most LIMIT s, default 120) and results.csv compared (wall-clock columns
+# aside); AGAIN=1 runs BASE a second time (the noise). Then --gpus all, and
 # controller.cuda.device = 1 on a machine of one GPU (an error that says so).
 # Builds carried from the CPU machine: NEW (default build-cuda) and BASE (default build-base),
 # their libraries found beside the binaries, libfmt and libtomlplusplus in NEW/deps.
@@ -18,8 +19,8 @@ new=${1:-build-cuda} base=${2:-build-base}
 OUTDIR=${OUT:-/tmp/ramppi-out}; mkdir -p "$OUTDIR"
 export RAMPPI_CACHE_DIR=/tmp/jit-cache
 libs() { echo "$root/$1/framework:$root/$1/framework/sim:$root/$1/framework/study:$root/$new/deps"; }
-run_new() { env LD_LIBRARY_PATH="$(libs "$new")" "./$new/ramppi" "$@"; }
-run_base() { env LD_LIBRARY_PATH="$(libs "$base")" "./$base/ramppi" "$@"; }
+NEW=(env LD_LIBRARY_PATH="$(libs "$new")" "./$new/ramppi")
+BASE=(env LD_LIBRARY_PATH="$(libs "$base")" "./$base/ramppi")
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 study=configs/studies/risk_grid_speed.toml
 sets=(--set controller.backend=cuda --set controller.samples=1024 --set controller.rollouts=300
@@ -31,29 +32,31 @@ masked() {  # results.csv without wall_s and iteration_ms_* (split at every comm
 timed() {  # LABEL COMMAND...
   local label=$1; shift
   local t0=$(date +%s.%N)
-  "$@" > "$OUTDIR/$label.txt" 2>&1
+  timeout "${LIMIT:-120}" "$@" > "$OUTDIR/$label.txt" 2>&1
   local rc=$?
   printf '%-28s rc=%d wall %.1f s  (%s)\n' "$label" $rc "$(awk "BEGIN { print $(date +%s.%N) - $t0 }")" \
     "$(grep -m1 -o '[0-9]* workers.*' "$OUTDIR/$label.txt")"
 }
 # A first run of each kernel compiles it (the cache then serves every run): warm it outside the timings.
-run_new study $study --out /tmp/warm --seeds 9 --laps 1 "${sets[@]}" > /dev/null 2>&1
+timeout 90 "${NEW[@]}" study $study --out /tmp/warm --seeds 9 --laps 1 "${sets[@]}" > "$OUTDIR/warm.txt" 2>&1
+echo "warm-up (every kernel compiled once) rc=$?"
 {
-timed base            run_base study $study --out /tmp/base "${sets[@]}"
-timed new             run_new study $study --out /tmp/new "${sets[@]}"
-timed new-gpus0       run_new study $study --out /tmp/new-gpus0 --gpus 0 "${sets[@]}"
+timed base            "${BASE[@]}" study $study --out /tmp/base "${sets[@]}"
+timed new             "${NEW[@]}" study $study --out /tmp/new "${sets[@]}"
+timed new-gpus0       "${NEW[@]}" study $study --out /tmp/new-gpus0 --gpus 0 "${sets[@]}"
 w=$(grep -o '[0-9]* workers' "$OUTDIR/base.txt" | head -1 | cut -d' ' -f1)
-timed new-gpus0-workers run_new study $study --out /tmp/new-gpus0-w --gpus 0 --workers "${w:-10}" "${sets[@]}"
-timed base-again      run_base study $study --out /tmp/base2 "${sets[@]}"
+timed new-gpus0-workers "${NEW[@]}" study $study --out /tmp/new-gpus0-w --gpus 0 --workers "${w:-10}" "${sets[@]}"
+[ -n "${AGAIN:-}" ] && timed base-again "${BASE[@]}" study $study --out /tmp/base2 "${sets[@]}"
 masked /tmp/base/results.csv > /tmp/base.masked
 for d in base2 new new-gpus0 new-gpus0-w; do
+  [ -f /tmp/$d/results.csv ] || continue
   masked /tmp/$d/results.csv > /tmp/$d.masked
   if cmp -s /tmp/base.masked /tmp/$d.masked; then echo "results.csv $d = base (bit for bit, wall-clock columns aside), $(($(wc -l < /tmp/$d/results.csv) - 1)) rows"
   else echo "results.csv $d DIFFERS from base:"; diff /tmp/base.masked /tmp/$d.masked | head -8; fi
 done
 grep -h "GPU 0" "$OUTDIR/new-gpus0.txt" | head -3
-run_new study $study --out /tmp/all --seeds 9 --laps 1 --gpus all "${sets[@]}" 2>&1 | grep -E "workers|GPU" | head -3
-run_new run configs/ra_mppi_race_speed.toml --out /tmp/dev1 --set controller.backend=cuda \
+"${NEW[@]}" study $study --out /tmp/all --seeds 9 --laps 1 --gpus all "${sets[@]}" 2>&1 | grep -E "workers|GPU" | head -3
+"${NEW[@]}" run configs/ra_mppi_race_speed.toml --out /tmp/dev1 --set controller.backend=cuda \
   --set controller.cuda.device=1 --duration 1 --quiet > /tmp/dev1.txt 2>&1
 echo "controller.cuda.device = 1: rc=$? $(tail -1 /tmp/dev1.txt)"
 } 2>&1 | tee "$OUTDIR/summary.txt"
