@@ -41,4 +41,4 @@ export PYTHONUNBUFFERED=1 PYTHONDONTWRITEBYTECODE=1
 set +e
 python3 -m pytest -q -p no:cacheprovider -rs tests/python/test_cuda.py tests/python/test_python_plugins.py \
   2>&1 | tee "$OUTDIR/pytest.txt"
-python3 bench/python_overhead.py --cpus 0,1 2>&1 | tee "$OUTDIR/bench_2cores.txt"
+python3 bench/python_overhead.py --cpus 0,1 --repeat ${REPEAT:-3} 2>&1 | tee "$OUTDIR/bench_2cores.txt"
