@@ -10,7 +10,12 @@
 # aside); AGAIN=1 runs BASE a second time (the noise). Then --gpus all, and
 # controller.cuda.device = 1 on a machine of one GPU (an error that says so).
 # Builds carried from the CPU machine: NEW (default build-cuda) and BASE (default build-base),
-# their libraries found beside the binaries, libfmt and libtomlplusplus in NEW/deps.
+# their libraries found beside the binaries, libfmt and libtomlplusplus in NEW/deps. Made with
+#   cmake -S . -B build-cuda -DCMAKE_BUILD_TYPE=Release -DRAMPPI_CUDA=ON
+#   cmake --build build-cuda --target ramppi_cli ramppi_plugins ramppi_cuda
+#   mkdir -p build-cuda/deps && cp -a /lib/x86_64-linux-gnu/lib{fmt.so.9,tomlplusplus.so.3}* build-cuda/deps/
+# and the same from `git archive b863567` (the commit before the executors) into build-base
+# (its ramppi, framework/{,sim/,study/}*.so*, plugins/); carry both (about 20 MB).
 #   bench/gpu_executors.sh [NEW BASE]
 set -u
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
