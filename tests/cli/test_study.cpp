@@ -7,12 +7,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -121,16 +121,18 @@ bool has_matplotlib() {
 
 TEST_CASE("ramppi run: laps on the oval, summary.json with the scoring keys, log.csv") {
   const fs::path d = scratch("run");
-  std::ofstream(d / "oval.toml") << oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 60.0\n");
-  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI, (d / "oval.toml").string(),
-                                  (d / "out").string()));
+  std::ofstream(d / "oval.toml") << oval_config(
+      "", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 60.0\n");
+  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI,
+                                  (d / "oval.toml").string(), (d / "out").string()));
   INFO(r.out);
   CHECK(r.code == 0);
   const std::string s = slurp(d / "out" / "summary.json");
-  for (const char* key : {"\"laps\": 1", "\"lap_time_mean_s\"", "\"lap_time_std_s\"", "\"collisions_per_lap\"",
-                          "\"obstacle_collisions\"", "\"boundary_violations\"", "\"failed\": false",
-                          "\"collision_time_per_lap_s\"", "\"iteration_ms_median\"", "\"invalid_laps\": 0",
-                          "\"progress_jumps\""})
+  for (const char* key :
+       {"\"laps\": 1", "\"lap_time_mean_s\"", "\"lap_time_std_s\"", "\"collisions_per_lap\"",
+        "\"obstacle_collisions\"", "\"boundary_violations\"", "\"failed\": false",
+        "\"collision_time_per_lap_s\"", "\"iteration_ms_median\"", "\"invalid_laps\": 0",
+        "\"progress_jumps\""})
     CHECK_MESSAGE(s.find(key) != std::string::npos, key);
   // The oval is about 7.7 m long and the car drives at most 2 m/s: a lap takes > 3.8 s.
   const double lap = json_number(s, "lap_time_mean_s");
@@ -146,14 +148,15 @@ TEST_CASE("ramppi run: a car that cannot move fails with its reason and exit cod
   const fs::path d = scratch("stall");
   // Speed limited to 1 cm/s and no plant disturbance: less than 5 cm of progress in 1 s.
   std::string cfg = oval_config("", "[run]\nlaps = 2\nduration_s = 10.0\nstall_timeout_s = 1.0\n");
-  const std::string dist = "[plant.disturbance]\nplugin = \"gaussian\"\nstd = [0.5]\nscale = [0.025]\n";
+  const std::string dist =
+      "[plant.disturbance]\nplugin = \"gaussian\"\nstd = [0.5]\nscale = [0.025]\n";
   cfg.replace(cfg.find(dist), dist.size(), "");
   const std::string from = "u_max = [2.0, 3.0]";
   cfg.replace(cfg.find(from), from.size(), "u_max = [0.01, 3.0]");
   cfg.replace(cfg.find("u_init = [1.0, 0.0]"), 19, "u_init = [0.0, 0.0]");
   std::ofstream(d / "stall.toml") << cfg;
-  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI, (d / "stall.toml").string(),
-                                  (d / "out").string()));
+  const Result r = sh(fmt::format("{} run {} --out {} --quiet", RAMPPI_CLI,
+                                  (d / "stall.toml").string(), (d / "out").string()));
   INFO(r.out);
   CHECK(r.code == 5);
   CHECK(r.out.find("FAILED: no progress") != std::string::npos);
@@ -272,8 +275,8 @@ uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [
   INFO(run.out);
   CHECK(run.code == 0);
   CHECK(run.out.find("error") == std::string::npos);
-  const std::string pc =
-      slurp(d / "out" / "points" / "alpha-0.7_bound-0.5_risk-true_noise-uni_seed-1" / "config.toml");
+  const std::string pc = slurp(d / "out" / "points" /
+                               "alpha-0.7_bound-0.5_risk-true_noise-uni_seed-1" / "config.toml");
   CHECK(pc.find("plugin = 'uniform'") != std::string::npos);
   CHECK(pc.find("horizon = 10") != std::string::npos);
   const auto dist = pc.find("\ndisturbance = {");  // written as the inline table it was given
@@ -282,7 +285,8 @@ uni = { "disturbance" = { plugin = "uniform", lo = [-0.1], hi = [0.1], scale = [
   CHECK(line.find("uniform") != std::string::npos);
   CHECK(line.find("std") == std::string::npos);
 
-  std::ofstream(d / "bad.toml") << "[study]\nbase = \"base.toml\"\n[grid]\n\"controller.nope\" = [1]\n";
+  std::ofstream(d / "bad.toml")
+      << "[study]\nbase = \"base.toml\"\n[grid]\n\"controller.nope\" = [1]\n";
   const Result bad = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
                                     (d / "bad.toml").string(), (d / "bad").string()));
   CHECK(bad.code != 0);
@@ -323,7 +327,8 @@ TEST_CASE("every shipped study (configs/studies/) and its points' configs are va
   fs::remove_all(d);
 }
 
-TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wrong --state is an error") {
+TEST_CASE(
+    "ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wrong --state is an error") {
   const fs::path d = scratch("bench");
   auto write = [&](const std::string& name, const std::string& bound) {
     std::string text = oval_config();
@@ -332,16 +337,19 @@ TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wr
     return (d / name).string();
   };
   auto bench = [&](const std::string& cfg, const std::string& args) {
-    return sh(fmt::format("{} bench {} --backend cpu --iterations 2 --warmup 1 {}", RAMPPI_CLI, cfg, args));
+    return sh(fmt::format("{} bench {} --backend cpu --iterations 2 --warmup 1 {}", RAMPPI_CLI, cfg,
+                          args));
   };
   // A bound below every CVaR of non-negative costs penalises all 48 samples; one above none.
-  const Result all = bench(write("all.toml", "-1.0"), "--state 1.5,0.0,1.5708 --diagnostics --fast-math");
+  const Result all = bench(write("all.toml", "-1.0"),
+                           "--state 1.5,0.0,1.5708 --diagnostics --fast-math");
   REQUIRE(all.code == 0);
   CHECK(all.out.find("risk filter: 48 of 48 samples penalised") != std::string::npos);
   CHECK(all.out.find("effective sample size") != std::string::npos);
   // --samples-csv: one row per sample; every sample penalised, so S~ = S + A rho (the paper's
   // (16), A = 10 here), and the weights sum to 1.
-  const Result csv = bench((d / "all.toml").string(), fmt::format("--samples-csv {}", (d / "s.csv").string()));
+  const Result csv = bench((d / "all.toml").string(),
+                           fmt::format("--samples-csv {}", (d / "s.csv").string()));
   REQUIRE(csv.code == 0);
   {
     std::ifstream in(d / "s.csv");
@@ -352,7 +360,8 @@ TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wr
     double wsum = 0;
     while (std::getline(in, line)) {
       double m, S, rho, St, w, u0, u1;
-      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &m, &S, &rho, &St, &w, &u0, &u1) == 7);
+      REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &m, &S, &rho, &St, &w, &u0,
+                          &u1) == 7);
       CHECK(m == rows);
       CHECK(St == doctest::Approx(S + 10.0 * rho).epsilon(1e-5));
       CHECK(w >= 0.0);
@@ -375,16 +384,22 @@ TEST_CASE("ramppi bench: --state, --diagnostics and --fast-math on the CPU; a wr
   fs::remove_all(d);
 }
 
-TEST_CASE("count options: 0, negative or non-numeric laps, iterations, workers are errors that say so") {
+TEST_CASE(
+    "count options: 0, negative or non-numeric laps, iterations, workers are errors that say so") {
   struct Bad {
     std::string args, message;
   };
   const Bad cases[] = {
-      {"study configs/studies/quick.toml --out /nonexistent --laps 0", "--laps: must be a whole number >= 1, got 0"},
-      {"study configs/studies/quick.toml --out /nonexistent --workers 1.5", "--workers: must be a whole number >= 1, got 1.5"},
-      {"run configs/ra_mppi_race.toml --out /nonexistent --laps -2", "--laps: must be a whole number >= 1, got -2"},
-      {"bench configs/ra_mppi_race.toml --iterations x1", "--iterations: must be a whole number >= 1, got x1"},
-      {"bench configs/ra_mppi_race.toml --warmup -1", "--warmup: must be a whole number >= 0, got -1"},
+      {"study configs/studies/quick.toml --out /nonexistent --laps 0",
+       "--laps: must be a whole number >= 1, got 0"},
+      {"study configs/studies/quick.toml --out /nonexistent --workers 1.5",
+       "--workers: must be a whole number >= 1, got 1.5"},
+      {"run configs/ra_mppi_race.toml --out /nonexistent --laps -2",
+       "--laps: must be a whole number >= 1, got -2"},
+      {"bench configs/ra_mppi_race.toml --iterations x1",
+       "--iterations: must be a whole number >= 1, got x1"},
+      {"bench configs/ra_mppi_race.toml --warmup -1",
+       "--warmup: must be a whole number >= 0, got -1"},
   };
   for (const Bad& c : cases) {
     const Result r = sh(fmt::format("cd {} && {} {}", RAMPPI_SOURCE_DIR, RAMPPI_CLI, c.args));
@@ -394,22 +409,25 @@ TEST_CASE("count options: 0, negative or non-numeric laps, iterations, workers a
   }
 }
 
-TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relative track still found, "
-          "errors that name the --set") {
+TEST_CASE(
+    "ramppi bench and ramppi run --set: the config overridden, its relative track still found, "
+    "errors that name the --set") {
   const fs::path d = scratch("set");
   // The track relative to the config: the --set copy, written elsewhere, must still find it.
   fs::create_directories(d / "tracks");
   fs::create_directories(d / "tmp");
   fs::copy_file(RAMPPI_SOURCE_DIR "/configs/tracks/oval.toml", d / "tracks" / "oval.toml");
   std::string text = oval_config("", "[run]\nduration_s = 60.0\n");
-  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"", RAMPPI_SOURCE_DIR);
+  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"",
+                                        RAMPPI_SOURCE_DIR);
   text.replace(text.find(track), track.size(), "track = \"tracks/oval.toml\"");
   const std::string cfg = (d / "oval.toml").string();
   std::ofstream(cfg) << text;
   // From another folder, with the temp folder (where bench writes its copy) in the scratch one.
   const std::string env = fmt::format("cd / && TMPDIR={} {}", (d / "tmp").string(), RAMPPI_CLI);
   auto bench = [&](const std::string& args) {
-    return sh(fmt::format("{} bench {} --backend cpu --iterations 1 --warmup 0 {}", env, cfg, args));
+    return sh(
+        fmt::format("{} bench {} --backend cpu --iterations 1 --warmup 0 {}", env, cfg, args));
   };
   auto risk_column = [](const fs::path& csv) {
     std::ifstream in(csv);
@@ -424,7 +442,8 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
     return risk;
   };
 
-  const Result plain = bench(fmt::format("--diagnostics --samples-csv {}", (d / "a05.csv").string()));
+  const Result plain = bench(
+      fmt::format("--diagnostics --samples-csv {}", (d / "a05.csv").string()));
   INFO(plain.out);
   REQUIRE(plain.code == 0);
   CHECK(plain.out.find("rho > C_u = 0.5)") != std::string::npos);
@@ -432,11 +451,13 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   const Result bound = bench("--diagnostics --set controller.risk.bound=-1.0");
   INFO(bound.out);
   REQUIRE(bound.code == 0);
-  CHECK(bound.out.find("48 of 48 samples penalised (100.0 %, rho > C_u = -1)") != std::string::npos);
+  CHECK(bound.out.find("48 of 48 samples penalised (100.0 %, rho > C_u = -1)") !=
+        std::string::npos);
   CHECK(fs::is_empty(d / "tmp"));  // the copy removed once loaded
   // alpha from --set: the same samples and rollouts, so the CVaR of the worst 10 % is at least
   // that of the worst 50 % for every sample, and above it for some.
-  const Result alpha = bench(fmt::format("--set controller.risk.alpha=0.9 --samples-csv {}", (d / "a09.csv").string()));
+  const Result alpha = bench(
+      fmt::format("--set controller.risk.alpha=0.9 --samples-csv {}", (d / "a09.csv").string()));
   INFO(alpha.out);
   REQUIRE(alpha.code == 0);
   const std::vector<double> r05 = risk_column(d / "a05.csv"), r09 = risk_column(d / "a09.csv");
@@ -486,21 +507,25 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   CHECK(probe_higher > 0);
   // With one iteration, the probe starts from the initial mean, as a fresh run does: its rho is
   // the --set alpha=0.9 run's above.
-  const Result single = bench(fmt::format("--samples-csv {} --probe controller.risk.alpha=0.9", (d / "probe1.csv").string()));
+  const Result single = bench(fmt::format("--samples-csv {} --probe controller.risk.alpha=0.9",
+                                          (d / "probe1.csv").string()));
   INFO(single.out);
   REQUIRE(single.code == 0);
   const auto rows1 = read_csv(d / "probe1.csv");
   REQUIRE(rows1.size() == r09.size());
-  for (size_t m = 0; m < rows1.size(); ++m) CHECK(rows1[m][7] == doctest::Approx(r09[m]).epsilon(1e-6));
+  for (size_t m = 0; m < rows1.size(); ++m)
+    CHECK(rows1[m][7] == doctest::Approx(r09[m]).epsilon(1e-6));
   // A probe that changes the samples is refused, saying why.
   const Result moved = bench("--probe controller.seed=99");
   CHECK(moved.code != 0);
   CHECK(moved.out.find("--probe controller.seed=99: sample 0 has S = ") != std::string::npos);
   const Result resized = bench("--probe controller.samples=30");
   CHECK(resized.code != 0);
-  CHECK(resized.out.find("--probe controller.samples=30: changes M, K or the controls") != std::string::npos);
+  CHECK(resized.out.find("--probe controller.samples=30: changes M, K or the controls") !=
+        std::string::npos);
   // The dedicated options apply after --set.
-  const Result samples = bench("--set controller.samples=20 --set controller.rollouts=2 --samples 30");
+  const Result samples = bench(
+      "--set controller.samples=20 --set controller.rollouts=2 --samples 30");
   INFO(samples.out);
   REQUIRE(samples.code == 0);
   CHECK(samples.out.find("M 30 x N 2 x K 15") != std::string::npos);
@@ -508,8 +533,9 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   // ramppi run: the config as run is <out>/config.toml, with the overrides and the track made
   // absolute; summary.json names it.
   const fs::path out = d / "out";
-  const Result run = sh(fmt::format("{} run {} --out {} --quiet --set run.duration_s=0.5 --set controller.horizon=10",
-                                    env, cfg, out.string()));
+  const Result run = sh(
+      fmt::format("{} run {} --out {} --quiet --set run.duration_s=0.5 --set controller.horizon=10",
+                  env, cfg, out.string()));
   INFO(run.out);
   REQUIRE(run.code == 0);
   const std::string written = slurp(out / "config.toml");
@@ -518,21 +544,27 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   CHECK(written.find((d / "tracks" / "oval.toml").string()) != std::string::npos);
   const std::string summary = slurp(out / "summary.json");
   CHECK(summary.find("\"sim_time_s\": 0.5") != std::string::npos);
-  CHECK(summary.find(fmt::format("\"config\": \"{}\"", (out / "config.toml").string())) != std::string::npos);
+  CHECK(summary.find(fmt::format("\"config\": \"{}\"", (out / "config.toml").string())) !=
+        std::string::npos);
 
   struct Bad {
     std::string args, message;
   };
   const Bad cases[] = {
-      {"--set controller.risk.alpha", "--set controller.risk.alpha: write key=value (e.g. controller.backend=cuda)"},
-      {"--set controller.samples.x=1", "--set controller.samples.x=1: \"controller.samples.x\": the parent is a value, not a table"},
-      {"--set cost.3.weight=1", "--set cost.3.weight=1: \"cost.3.weight\": '3' is not an index of the array"},
-      {"--set controller.risk.alpha=1.5", "--set controller.risk.alpha=1.5: cvar.alpha = 1.5: must be (0, 1)"},
+      {"--set controller.risk.alpha",
+       "--set controller.risk.alpha: write key=value (e.g. controller.backend=cuda)"},
+      {"--set controller.samples.x=1",
+       "--set controller.samples.x=1: \"controller.samples.x\": the parent is a value, not a table"},
+      {"--set cost.3.weight=1",
+       "--set cost.3.weight=1: \"cost.3.weight\": '3' is not an index of the array"},
+      {"--set controller.risk.alpha=1.5",
+       "--set controller.risk.alpha=1.5: cvar.alpha = 1.5: must be (0, 1)"},
       {"--set controller.risk.alpah=0.9", "--set controller.risk.alpah=0.9: unknown key 'alpah'"},
   };
   for (const Bad& c : cases) {
-    for (const std::string& cmd : {fmt::format("{} bench {} {}", env, cfg, c.args),
-                                   fmt::format("{} run {} --out {} --quiet {}", env, cfg, (d / "bad").string(), c.args)}) {
+    for (const std::string& cmd :
+         {fmt::format("{} bench {} {}", env, cfg, c.args),
+          fmt::format("{} run {} --out {} --quiet {}", env, cfg, (d / "bad").string(), c.args)}) {
       const Result r = sh(cmd);
       INFO(cmd, "\n", r.out);
       CHECK(r.code == 2);
@@ -542,7 +574,8 @@ TEST_CASE("ramppi bench and ramppi run --set: the config overridden, its relativ
   fs::remove_all(d);
 }
 
-TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs' scored obstacle collisions") {
+TEST_CASE(
+    "tools/obstacle_collisions.py: entries per obstacle add up to the runs' scored obstacle collisions") {
   if (sh("python3 -c 'import csv, json'").code != 0) {
     MESSAGE("skipping tools/obstacle_collisions.py: no python3");
     return;
@@ -551,8 +584,10 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
   // Two obstacles on the oval's centreline (its top and bottom) and a cost that does not see
   // them: the car drives into both; every plant step logged, so no entry is missed.
   std::string text = oval_config("", "[run]\nlaps = 1\nwarmup_laps = 1\nduration_s = 60.0\n");
-  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"", RAMPPI_SOURCE_DIR);
-  text.replace(text.find(track), track.size(), track + "\nobstacles = [[0.0, 0.9, 0.1], [0.0, -0.9, 0.1]]");
+  const std::string track = fmt::format("track = \"{}/configs/tracks/oval.toml\"",
+                                        RAMPPI_SOURCE_DIR);
+  text.replace(text.find(track), track.size(),
+               track + "\nobstacles = [[0.0, 0.9, 0.1], [0.0, -0.9, 0.1]]");
   std::ofstream(d / "base.toml") << text;
   std::ofstream(d / "study.toml") << "[study]\nbase = \"base.toml\"\nseeds = [1, 2]\n";
   const Result st = sh(fmt::format("{} study {} --out {} --quiet --no-plot", RAMPPI_CLI,
@@ -583,24 +618,27 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
   CHECK(all == scored);
   // --sides: per obstacle, the passes (one per scored lap that came near it, here one lap per
   // seed) and the entries split by side; the entries add up to the counts above.
-  const Result sd = sh(fmt::format("python3 {}/tools/obstacle_collisions.py --sides {}", RAMPPI_SOURCE_DIR,
-                                   (d / "out").string()));
+  const Result sd = sh(fmt::format("python3 {}/tools/obstacle_collisions.py --sides {}",
+                                   RAMPPI_SOURCE_DIR, (d / "out").string()));
   INFO(sd.out);
   REQUIRE(sd.code == 0);
-  for (const auto& [label, hits] : {std::pair<std::string, int>{"obstacle 0 at", n0}, {"obstacle 1 at", n1}}) {
+  for (const auto& [label, hits] :
+       {std::pair<std::string, int>{"obstacle 0 at", n0}, {"obstacle 1 at", n1}}) {
     const auto head = sd.out.find(label);
     REQUIRE(head != std::string::npos);
     const auto line = sd.out.find("(all)", head);
     REQUIRE(line != std::string::npos);
     int pl = 0, pr = 0, el = 0, er = 0;
-    REQUIRE(std::sscanf(sd.out.c_str() + line, "(all) passed %d / %d entries %d / %d", &pl, &pr, &el, &er) == 4);
+    REQUIRE(std::sscanf(sd.out.c_str() + line, "(all) passed %d / %d entries %d / %d", &pl, &pr,
+                        &el, &er) == 4);
     CHECK(pl + pr == 2);
     CHECK(el + er == hits);
   }
   // tools/partial_runs.py scores the same finished runs from their logs alone: per seed, the
   // one scored lap, its entries (the summary's scored_obstacle_collisions: every step logged)
   // and its lap time.
-  const Result pr = sh(fmt::format("python3 {}/tools/partial_runs.py {}", RAMPPI_SOURCE_DIR, (d / "out").string()));
+  const Result pr = sh(
+      fmt::format("python3 {}/tools/partial_runs.py {}", RAMPPI_SOURCE_DIR, (d / "out").string()));
   INFO(pr.out);
   REQUIRE(pr.code == 0);
   for (const char* seed : seeds) {
@@ -609,16 +647,47 @@ TEST_CASE("tools/obstacle_collisions.py: entries per obstacle add up to the runs
     char done[8] = {};
     int laps = 0, entries = 0, exits = 0;
     double per = 0, lap_s = 0;
-    REQUIRE(std::sscanf(pr.out.c_str() + line + 1 + std::strlen(seed), " %7s %d %d %lf %d %lf", done, &laps,
-                        &entries, &per, &exits, &lap_s) == 6);
+    REQUIRE(std::sscanf(pr.out.c_str() + line + 1 + std::strlen(seed), " %7s %d %d %lf %d %lf",
+                        done, &laps, &entries, &per, &exits, &lap_s) == 6);
     CHECK(std::string(done) == "yes");
     CHECK(laps == 1);
     CHECK(entries == std::lround(json_number(summary[seed], "scored_obstacle_collisions")));
     CHECK(lap_s == doctest::Approx(json_number(summary[seed], "lap_time_mean_s")).epsilon(0.01));
   }
   // Not a study folder: a message and a non-zero exit.
-  const Result bad = sh(fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
+  const Result bad = sh(
+      fmt::format("python3 {}/tools/obstacle_collisions.py {}", RAMPPI_SOURCE_DIR, d.string()));
   CHECK(bad.code != 0);
   CHECK(bad.out.find("no points/ folder") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE(
+    "ramppi study: axes over risk-stage keys only (controller.risk, risk_cost) run the MPPI baseline once") {
+  const fs::path d = scratch("study_risk_axes");
+  std::ofstream(d / "base.toml") << oval_config("", "[run]\nduration_s = 1.0\n");
+  std::ofstream(d / "axes.toml") << R"(
+[study]
+base = "base.toml"
+seeds = [1]
+[variants.controller]
+ra_mppi = { }
+mppi = { risk = false }
+[variants.setting]
+loose = { "controller.risk.penalty" = 1.0 }
+margin = { "controller.risk.penalty" = 1.0, "risk_cost" = [{ plugin = "obstacles", weight = 1.0, margin = 0.05 }] }
+[variants.speed]
+slow = { "controller.lambda" = 0.5 }
+fast = { "controller.lambda" = 1.0 }
+)";
+  const Result r = sh(fmt::format("{} study {} --out {} --dry-run", RAMPPI_CLI,
+                                  (d / "axes.toml").string(), (d / "out").string()));
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  // 2 settings x 2 speeds RA-MPPI points, and one MPPI point per speed (the setting axis,
+  // all of whose keys only the risk stage reads, does not apply to it): 4 + 2.
+  CHECK(r.out.find(": 6 points") != std::string::npos);
+  CHECK(r.out.find("controller-mppi_speed-slow_seed-1") != std::string::npos);
+  CHECK(r.out.find("controller-mppi_setting") == std::string::npos);
   fs::remove_all(d);
 }

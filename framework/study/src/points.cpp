@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "ramppi/config_reader.hpp"
@@ -13,7 +14,17 @@
 
 namespace ramppi::detail {
 
-bool touches_risk(const Override& o) { return o.path.rfind("controller.risk", 0) == 0; }
+// Keys that only the risk stage reads: [controller.risk] and the risk cost l ([[risk_cost]]).
+// A plain MPPI point has no risk stage, so such overrides do not apply to it.
+bool is_risk_stage_key(const std::string& path) {
+  for (const std::string_view head :
+       {std::string_view("controller.risk"), std::string_view("risk_cost")})
+    if (path.rfind(head, 0) == 0 &&
+        (path.size() == head.size() || path[head.size()] == '.' || path[head.size()] == '['))
+      return true;
+  return false;
+}
+bool touches_risk(const Override& o) { return is_risk_stage_key(o.path); }
 
 // What makes a finished point the same point: its config as TOML, without the comment line (it
 // names the study file's absolute path) and without controller.threads (set from this machine's
@@ -33,7 +44,8 @@ std::string resume_identity(const std::string& config_text) {
 }
 
 std::vector<Point> make_points(const Study& st) {
-  toml::table base = detail::parse_toml(detail::read_input_file(st.base.string(), "config"), st.base.string());
+  toml::table base = detail::parse_toml(detail::read_input_file(st.base.string(), "config"),
+                                        st.base.string());
   absolutize(base, fs::absolute(st.base).parent_path());
   const int hw = std::max(1u, std::thread::hardware_concurrency());
   const int workers = st.workers > 0 ? st.workers : hw;
@@ -56,7 +68,8 @@ std::vector<Point> make_points(const Study& st) {
       if (st.laps > 0) {
         set_path(doc, "run.laps", toml::value<int64_t>(st.laps), where);
         const long long warm = int_at(doc, "run.warmup_laps", 1);
-        set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s), where);
+        set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s),
+                 where);
       }
       for (const auto& o : st.sets)
         if (o.path != "risk") set_path(doc, o.path, o.value(), where_of(o));
@@ -65,7 +78,9 @@ std::vector<Point> make_points(const Study& st) {
       auto apply_risk = [&](const Override& o) {
         if (o.path != "risk") return false;
         auto b = o.value().as_boolean();
-        if (!b) throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where_of(o), node_label(o.value())));
+        if (!b)
+          throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where_of(o),
+                                        node_label(o.value())));
         risk = b->get();
         return true;
       };
@@ -84,7 +99,8 @@ std::vector<Point> make_points(const Study& st) {
         }
         p.labels.push_back(lv.label);
         for (const auto& o : lv.overrides)
-          if (o.path != "risk" && (risk || !touches_risk(o))) set_path(doc, o.path, o.value(), where_of(o));
+          if (o.path != "risk" && (risk || !touches_risk(o)))
+            set_path(doc, o.path, o.value(), where_of(o));
       }
       for (const auto& k : st.seed_keys) set_path(doc, k, toml::value<int64_t>(seed), where);
       absolutize(doc, st.dir);
@@ -107,12 +123,14 @@ std::vector<Point> make_points(const Study& st) {
       std::string id;
       for (size_t a = 0; a < st.axes.size(); ++a) {
         if (p.labels[a] == "-") continue;
-        id += fmt::format("{}{}-{}", id.empty() ? "" : "_", slug(st.axes[a].short_name), slug(p.labels[a]));
+        id += fmt::format("{}{}-{}", id.empty() ? "" : "_", slug(st.axes[a].short_name),
+                          slug(p.labels[a]));
       }
       id += fmt::format("{}seed-{}", id.empty() ? "" : "_", seed);
       if (!seen.insert(id).second) continue;  // an MPPI point shared by several risk settings
       p.id = id;
-      if (auto* b = get_path(doc, "controller.backend"); b && b->as_string()) p.cuda = b->as_string()->get() == "cuda";
+      if (auto* b = get_path(doc, "controller.backend"); b && b->as_string())
+        p.cuda = b->as_string()->get() == "cuda";
       std::ostringstream os;
       os << "# ramppi study point " << id << " (from " << fs::absolute(st.file).string() << ")\n"
          << doc << "\n";
@@ -126,6 +144,5 @@ std::vector<Point> make_points(const Study& st) {
   }
   return points;
 }
-
 
 }  // namespace ramppi::detail

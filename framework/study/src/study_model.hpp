@@ -28,10 +28,11 @@ struct Level {
 };
 
 struct Axis {
-  std::string name;    // the column name: the dotted key, or the variant axis name
+  std::string name;  // the column name: the dotted key, or the variant axis name
   std::string short_name;
   std::vector<Level> levels;
-  bool risk_only = false;  // every override is under controller.risk: not applied to MPPI
+  bool risk_only =
+      false;  // every override is a risk-stage key (is_risk_stage_key): not applied to MPPI
 };
 
 struct Point {
@@ -69,6 +70,7 @@ long long int_at(toml::table& doc, const std::string& path, long long def);
 
 // ---- points (points.cpp)
 
+bool is_risk_stage_key(const std::string& path);
 bool touches_risk(const Override& o);
 // What makes a finished point the same point (see points.cpp).
 std::string resume_identity(const std::string& config_text);
