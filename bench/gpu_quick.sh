@@ -10,7 +10,7 @@ source "$(dirname "$0")/device_env.sh"
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 {
 for l in split block; do
-  RAMPPI_CUDA_RISK_LAYOUT=$l ./build/tests/test_cuda > "$OUTDIR/test_cuda_$l.txt" 2>&1
+  ./build/tests/test_cuda > "$OUTDIR/test_cuda_$l.txt" 2>&1
   echo "test_cuda ($l layout) rc=$? $(grep 'test cases' "$OUTDIR/test_cuda_$l.txt")"
 done
 grep -h -B3 -A12 "ERROR" "$OUTDIR"/test_cuda_*.txt | head -40
@@ -27,11 +27,11 @@ if [ -n "${BASELINE:-}" ] && [ -x "./$BASELINE/ramppi" ]; then  # an earlier bui
   bench "$BASELINE RA 1024x300 precise" $cfg
   b=./build/ramppi
 fi
-RAMPPI_CUDA_RISK_LAYOUT=block bench "RA 1024x300 fast, block" /tmp/fast.toml
-RAMPPI_CUDA_RISK_LAYOUT=split bench "RA 1024x100 fast, split" /tmp/fast.toml --rollouts 100
+bench "RA 1024x300 fast, block" /tmp/fast.toml --set controller.cuda.risk_layout=block
+bench "RA 1024x100 fast, split" /tmp/fast.toml --set controller.cuda.risk_layout=split --rollouts 100
 bench "RA 1024x300 fast (again)" /tmp/fast.toml
 for n in 300 100 500; do
-  RAMPPI_CUDA_PROFILE=1 $b bench /tmp/fast.toml --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
+  $b bench /tmp/fast.toml --set controller.cuda.profile=true --rollouts $n --iterations 100 --warmup 5 2>&1 | grep -E "profile" | sed "s/^/N $n: /"
 done
 $b bench $cfg --iterations 5 --warmup 1 2>&1 | grep -E "cuda on"
 sanitize 120

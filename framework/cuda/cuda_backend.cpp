@@ -6,9 +6,6 @@
 // the control), one stream synchronisation. No allocation after construction.
 #include <fmt/format.h>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +17,7 @@
 #include "jit.hpp"
 #include "kernel_source.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/pipeline_plan.hpp"
 #include "ramppi/world_data.hpp"
 
 namespace ramppi::cuda {
@@ -56,8 +54,9 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   p.M = s.samples;
   p.N = c.risk.enabled ? s.rollouts : 0;
   p.K = s.horizon;
-  p.with_mean = static_cast<int>(std::ceil((1.0 - s.eta) * s.samples - 1e-9));
-  p.integrated = s.exploration == "integrated";
+  const PipelinePlan plan = make_pipeline_plan(c);
+  p.with_mean = plan.with_mean;
+  p.integrated = s.exploration == Exploration::integrated;
   p.shift = s.shift;
   p.dt = s.dt_s;
   p.lambda = s.lambda;
@@ -66,14 +65,10 @@ PipelineSettings make_settings(const ControllerConfig& c) {
   p.penalty = c.risk.penalty;
   p.variance_scale = c.risk.variance_scale;
   p.seed = s.seed;
-  Eigen::MatrixXd S(nu, nu);
-  for (int i = 0; i < nu * nu; ++i) S(i / nu, i % nu) = s.control_cov[i];
-  const Eigen::MatrixXd L = S.llt().matrixL();
-  const Eigen::MatrixXd Si = S.inverse();
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nu; ++j) {
-      p.chol[i * kMaxControlDim + j] = static_cast<float>(L(i, j));
-      p.sigma_inv[i * kMaxControlDim + j] = static_cast<float>(Si(i, j));
+      p.chol[i * kMaxControlDim + j] = plan.chol[i * nu + j];
+      p.sigma_inv[i * kMaxControlDim + j] = plan.sigma_inv[i * nu + j];
     }
   for (int j = 0; j < nu; ++j) {
     p.u_min[j] = s.u_min[j];
@@ -91,7 +86,13 @@ class CudaBackend final : public Backend {
     const Driver& d = driver();  // the first call opens libcuda.so.1 and runs cuInit
     const auto t_init = std::chrono::steady_clock::now();
     init_ms_ = std::chrono::duration<double, std::milli>(t_init - t0).count();
-    RAMPPI_CU(d.cuDeviceGet(&dev_, 0));
+    int devices = 0;
+    RAMPPI_CU(d.cuDeviceGetCount(&devices));
+    if (c.settings.cuda.device >= devices)
+      throw BackendError(fmt::format("controller.cuda.device = {}: this process sees {} CUDA device{} "
+                                     "(0 to {}; CUDA_VISIBLE_DEVICES and a Slurm allocation choose them)",
+                                     c.settings.cuda.device, devices, devices == 1 ? "" : "s", devices - 1));
+    RAMPPI_CU(d.cuDeviceGet(&dev_, c.settings.cuda.device));
     int major = 0, minor = 0, smem_optin = 0;
     RAMPPI_CU(d.cuDeviceGetAttribute(&major, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MAJOR, dev_));
     RAMPPI_CU(d.cuDeviceGetAttribute(&minor, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MINOR, dev_));
@@ -122,7 +123,9 @@ class CudaBackend final : public Backend {
     FusedSource src = generate_fused_source(c);
     JitOptions opt;
     opt.arch = fmt::format("sm_{}{}", major, minor);
-    opt.fast_math = c.settings.cuda_fast_math;
+    opt.fast_math = c.settings.cuda.fast_math;
+    opt.max_registers = c.settings.cuda.max_registers;
+    opt.extra_flags = c.settings.cuda.extra_flags;
     JitResult jit = compile_fused(src.source, src.plugins, opt);
     jit_ms_ = jit.compile_ms;
     jit_cached_ = jit.from_cache;
@@ -131,9 +134,10 @@ class CudaBackend final : public Backend {
     load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load).count();
     // Plain MPPI with too few samples to fill the chip is latency-bound along each sample's
     // serial chain: the noise is then drawn by a separate kernel over all (m, k) first.
-    // RAMPPI_CUDA_PRESAMPLE=0/1 forces the choice.
-    presample_ = N == 0 && M <= 16384;
-    if (const char* e = std::getenv("RAMPPI_CUDA_PRESAMPLE")) presample_ = N == 0 && std::string(e) != "0";
+    // controller.cuda.presample forces the choice.
+    const CudaSettings& cs = c.settings.cuda;
+    presample_ = N == 0 && (cs.presample == CudaPresample::automatic ? M <= 16384
+                                                                      : cs.presample == CudaPresample::on);
     RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel"
                                                      : presample_ ? "ramppi_mppi_presampled_kernel"
                                                                   : "ramppi_mppi_kernel"));
@@ -141,9 +145,9 @@ class CudaBackend final : public Backend {
     // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
     // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
     // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
-    // so split from N = 256 on. RAMPPI_CUDA_RISK_LAYOUT=block|split forces one.
-    split_ = N >= 256;
-    if (const char* e = std::getenv("RAMPPI_CUDA_RISK_LAYOUT")) split_ = N > 0 && std::string(e) == "split";
+    // so split from N = 256 on. controller.cuda.risk_layout forces one.
+    split_ = N > 0 && (cs.risk_layout == CudaRiskLayout::automatic ? N >= 256
+                                                                   : cs.risk_layout == CudaRiskLayout::split);
     if (split_) {
       RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
       // A block of 128 rollout threads spans at most this many samples, whose controls it
@@ -153,7 +157,7 @@ class CudaBackend final : public Backend {
       if (roll_smem_ > static_cast<size_t>(smem_optin))
         throw BackendError(fmt::format(
             "the split layout needs {} KB of shared memory per block for the controls of {} "
-            "samples (horizon {}), the device offers {} KB: use RAMPPI_CUDA_RISK_LAYOUT=block or "
+            "samples (horizon {}), the device offers {} KB: set controller.cuda.risk_layout = \"block\" or "
             "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
       if (roll_smem_ > 48 * 1024)
         RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
@@ -219,11 +223,8 @@ class CudaBackend final : public Backend {
     RAMPPI_CU(d.cuStreamCreate(&stream_, CU_STREAM_NON_BLOCKING));
     std::vector<float> zeros(M, 0.f);
     RAMPPI_CU(d.cuMemcpyHtoD(d_rho_.get(), zeros.data(), M * 4ull));
-    std::vector<float> v(knu);
-    for (int k = 0; k < K; ++k)
-      for (int j = 0; j < nu; ++j) v[k * nu + j] = c.settings.u_init[j];
-    reset(v);
-    profile_ = std::getenv("RAMPPI_CUDA_PROFILE") != nullptr;
+    reset(make_pipeline_plan(c).initial_mean_sequence);
+    profile_ = c.settings.cuda.profile;
     if (profile_)
       for (auto& e : events_) RAMPPI_CU(d.cuEventCreate(&e, CU_EVENT_DEFAULT));
     setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -231,6 +232,8 @@ class CudaBackend final : public Backend {
 
   ~CudaBackend() override {
     const Driver& d = driver();
+    // This device's context for the frees below (a thread may have run another device's since).
+    if (ctx_) d.cuCtxSetCurrent(ctx_);
     if (stream_) d.cuStreamDestroy(stream_);
     if (h_in_) d.cuMemFreeHost(h_in_);
     if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
@@ -242,7 +245,7 @@ class CudaBackend final : public Backend {
                         : std::string(),
                  prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
-    // The module stays loaded with the primary context until process exit (anchors.md).
+    // The module stays loaded with the primary context until process exit: unloading it under a live context crashes at exit.
   }
 
   std::string name() const override { return "cuda"; }
@@ -262,11 +265,13 @@ class CudaBackend final : public Backend {
   }
 
   void reset(std::span<const float> v) override {
+    RAMPPI_CU(driver().cuCtxSetCurrent(ctx_));
     RAMPPI_CU(driver().cuMemcpyHtoD(d_V_.get(), v.data(), v.size() * 4));
   }
 
   std::vector<float> mean_sequence() const override {  // the kernel shifted d_V_ already
     std::vector<float> v(static_cast<size_t>(set_.K) * c_.control_dim());
+    RAMPPI_CU(driver().cuCtxSetCurrent(ctx_));
     RAMPPI_CU(driver().cuMemcpyDtoH(v.data(), d_V_.get(), v.size() * 4));
     return v;
   }

@@ -15,7 +15,7 @@ namespace {
 //    literal, so the compiler folds them (an index parameter such as x_index then selects a
 //    register instead of forcing the state into local memory); changing a value recompiles
 //    (cached per source);
-//  - constant (RAMPPI_CUDA_PARAMS=constant): one constant-memory blob read at run time.
+//  - constant (controller.cuda.params = "constant"): one constant-memory blob read at run time.
 struct Blob {
   bool baked = true;
   std::vector<unsigned char> bytes;
@@ -77,7 +77,7 @@ std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool termin
 FusedSource generate_fused_source(const ControllerConfig& c) {
   FusedSource out;
   Blob blob;
-  if (const char* mode = std::getenv("RAMPPI_CUDA_PARAMS")) blob.baked = std::string(mode) != "constant";
+  blob.baked = c.settings.cuda.params == CudaParams::baked;
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   std::string s;
   s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";
@@ -130,8 +130,7 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
   else
     hooks += fmt::format(
         "__device__ __forceinline__ void hook_disturbed_step(const float* x, const float* u, const float* w, "
-        "const float* g, float dt, float* xn) {{\n  {}::step({}, x, u, dt, xn);\n"
-        "  for (int i = 0; i < RAMPPI_NX; ++i) xn[i] += g[i] * w[i];\n}}\n",
+        "const float* g, float dt, float* xn) {{\n  ramppi::additive_disturbed_step<{}>({}, x, u, w, g, dt, xn);\n}}\n",
         c.dynamics.descriptor().device_type, dyn_params);
   hooks += "__device__ __forceinline__ float hook_running(const ramppi::CostContext& ctx, const float* x, "
            "const float* u, int k) {\n" + cost_sum(c.running, blob, false) + "}\n";

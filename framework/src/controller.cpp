@@ -1,5 +1,6 @@
 #include "ramppi/controller.hpp"
 #include "ramppi/config_reader.hpp"
+#include "ramppi/pipeline_plan.hpp"
 
 #include <fmt/format.h>
 
@@ -21,10 +22,12 @@ Controller Controller::from_toml(std::string_view text, const std::string& sourc
 
 Controller::Controller(ControllerConfig config)
     : config_(std::make_unique<ControllerConfig>(std::move(config))) {
-  const std::string& b = config_->settings.backend;
-  if (b != "cpu" && b != "cuda")
-    throw ConfigError(fmt::format("controller.backend = \"{}\": must be \"cpu\" or \"cuda\"", b));
-  backend_ = b == "cuda" ? make_cuda_backend(*config_) : make_cpu_backend(*config_);
+  // The same rules as the file loader's, for a config however it was made.
+  if (config_->dynamics.valid()) finalize_settings(config_->settings, config_->control_dim());
+  const std::string origin = config_->source.empty() ? std::string("C++") : config_->source.string();
+  check_controller_config(*config_, origin);
+  backend_ = config_->settings.backend == BackendKind::cuda ? make_cuda_backend(*config_)
+                                                        : make_cpu_backend(*config_);
 }
 
 Controller::Controller(Controller&&) noexcept = default;
@@ -50,11 +53,7 @@ std::vector<float> Controller::compute(std::span<const float> x) {
 }
 
 void Controller::reset() {
-  const auto& s = config_->settings;
-  std::vector<float> v(static_cast<size_t>(s.horizon) * control_dim());
-  for (int k = 0; k < s.horizon; ++k)
-    for (int j = 0; j < control_dim(); ++j) v[k * control_dim() + j] = s.u_init[j];
-  restart(v, 0);
+  restart(make_pipeline_plan(*config_).initial_mean_sequence, 0);
 }
 
 void Controller::restart(std::span<const float> mean_sequence, unsigned iteration) {

@@ -13,10 +13,12 @@
 #include <cstdlib>
 #include <algorithm>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include "library_location.hpp"
 #include "param_binding.hpp"
+#include "plugin_registry.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/config_reader.hpp"
 
@@ -56,7 +58,7 @@ std::vector<fs::path> default_plugin_search_path() {
 PluginHost::PluginHost(std::vector<fs::path> search_path) : search_path_(std::move(search_path)) {}
 
 // Libraries are deliberately never unloaded: device code and static objects they
-// registered must outlive every user (see anchors.md on dlclose with a live CUDA context).
+// registered must outlive every user (unloading a library while a CUDA context still refers to code from it crashes at exit).
 PluginHost::~PluginHost() {
   for (auto& [k, l] : libraries_) new boost::dll::shared_library(std::move(l->lib));
 }
@@ -234,6 +236,14 @@ const LoadedPlugin& PluginHost::load_file(const fs::path& file) {
 }
 
 const LoadedPlugin& PluginHost::load(std::string_view name, PluginKind expected) {
+  if (std::optional<LoadedPlugin> r = detail::registered_plugin(name)) {
+    if (r->descriptor->kind != expected)
+      throw PluginError(PluginError::Reason::WrongKind,
+                        fmt::format("plugin '{}' ({}) is a {} plugin, but a {} plugin is needed here",
+                                    name, r->file.string(), to_string(r->descriptor->kind),
+                                    to_string(expected)));
+    return loaded_[fmt::format("{}:{}", r->file.string(), name)] = *r;
+  }
   const std::string fname = plugin_file_name(name);
   std::string searched;
   for (const auto& dir : search_path_) {

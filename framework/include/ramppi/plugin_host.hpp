@@ -35,6 +35,7 @@ class PluginInstance {
   PluginInstance() = default;
   explicit PluginInstance(const LoadedPlugin& plugin);  // defaults
 
+  bool valid() const { return plugin_.descriptor != nullptr; }  // a plugin is loaded
   const PluginDescriptor& descriptor() const { return *plugin_.descriptor; }
   const std::filesystem::path& file() const { return plugin_.file; }
   const std::string& name() const { return name_; }
@@ -68,6 +69,16 @@ inline void check_status(PluginStatus status, const PluginInstance& plugin, cons
   if (status) [[unlikely]]
     throw_plugin_failure(plugin, op, status);
 }
+
+// In-process plugins: descriptors an application registers itself, without a shared library
+// (a C++ application's own plugin; the Python package's plugins written in Python). Every
+// host finds a registered name before it searches its path for files; `origin` stands where
+// a file name would ("<python>"). The descriptor must stay valid while any config uses it;
+// registering a name again replaces it for configs loaded afterwards. Throws PluginError
+// (AbiMismatch, NoDescriptor) for a descriptor the host could not use.
+void register_plugin(const PluginDescriptor& descriptor, const std::string& origin = "<in-process>");
+bool unregister_plugin(std::string_view name);  // false where no such name is registered
+std::vector<LoadedPlugin> registered_plugins();
 
 class PluginHost {
  public:
