@@ -2,13 +2,7 @@
 
 #include <fmt/format.h>
 
-#include <sys/stat.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <sstream>
 
 namespace ramppi::detail {
@@ -66,74 +60,9 @@ toml::table parse_toml(std::string_view text, const std::string& file) {
   try {
     return toml::parse(text, std::string_view(file));
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}: TOML syntax error: {}", where(file, e.source()),
-                                  e.description()));
+    throw ConfigError(
+        fmt::format("{}: TOML syntax error: {}", where(file, e.source()), e.description()));
   }
-}
-
-uint64_t input_file_limit() {
-  if (const char* e = std::getenv("RAMPPI_MAX_INPUT_MB")) {
-    char* end = nullptr;
-    const unsigned long long mb = std::strtoull(e, &end, 10);
-    if (end != e && *end == '\0' && mb > 0 && mb <= (1ull << 20)) return mb << 20;
-  }
-  return 16ull << 20;
-}
-
-namespace {
-
-const char* file_type_name(mode_t m) {
-  if (S_ISDIR(m)) return "a folder";
-  if (S_ISCHR(m)) return "a character device";
-  if (S_ISBLK(m)) return "a block device";
-  if (S_ISFIFO(m)) return "a pipe (FIFO)";
-  if (S_ISSOCK(m)) return "a socket";
-  return "not a regular file";
-}
-
-// The size of `file` once it is known to be a regular file within the cap.
-uint64_t checked_size(const std::string& file, const char* what) {
-  struct stat st {};
-  if (::stat(file.c_str(), &st) != 0) {
-    const int err = errno;
-    if (err == ENOENT || err == ENOTDIR)
-      throw ConfigError(fmt::format("{}: cannot open the {} file: check the path", file, what));
-    throw ConfigError(fmt::format("{}: cannot open the {} file: {}{}", file, what, std::strerror(err),
-                                  err == ENAMETOOLONG ? " (use a shorter path)" : ""));
-  }
-  if (!S_ISREG(st.st_mode))
-    throw ConfigError(fmt::format("{}: is {}, not a {} file: give the path of a TOML file", file,
-                                  file_type_name(st.st_mode), what));
-  const uint64_t size = static_cast<uint64_t>(st.st_size), cap = input_file_limit();
-  if (size > cap)
-    throw ConfigError(fmt::format("{}: {} bytes, more than the {} MiB a {} file may have (set "
-                                  "RAMPPI_MAX_INPUT_MB to allow more)",
-                                  file, size, cap >> 20, what));
-  return size;
-}
-
-}  // namespace
-
-void check_input_file(const std::string& file, const char* what) { (void)checked_size(file, what); }
-
-std::string read_input_file(const std::string& file, const char* what) {
-  const uint64_t size = checked_size(file, what), cap = input_file_limit();
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
-    throw ConfigError(fmt::format("{}: cannot open the {} file: {}", file, what, std::strerror(errno)));
-  std::string text;
-  text.reserve(size);
-  char buf[1 << 16];
-  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-    text.append(buf, static_cast<size_t>(in.gcount()));
-    if (text.size() > cap)
-      throw ConfigError(fmt::format("{}: more than the {} MiB a {} file may have (it grew while "
-                                    "read; set RAMPPI_MAX_INPUT_MB to allow more)",
-                                    file, cap >> 20, what));
-  }
-  if (in.bad())
-    throw ConfigError(fmt::format("{}: cannot read the {} file: {}", file, what, std::strerror(errno)));
-  return text;
 }
 
 toml::table parse_toml_file(const std::string& file) {
@@ -235,8 +164,8 @@ std::optional<std::vector<double>> TableReader::get_float_list(std::string_view 
       for (const toml::node& x : *inner) out.push_back(number(x));
     } else {
       if (row_len != 0)
-        throw ConfigError(fmt::format("{}: {}: mixes rows and numbers", where(file_, e.source()),
-                                      key_path(key)));
+        throw ConfigError(
+            fmt::format("{}: {}: mixes rows and numbers", where(file_, e.source()), key_path(key)));
       out.push_back(number(e));
     }
   }
@@ -276,11 +205,10 @@ void TableReader::finish() const {
     std::string hint = closest(k.str(), known);
     std::string list;
     for (const auto& s : known) list += (list.empty() ? "" : ", ") + s;
-    throw ConfigError(fmt::format(
-        "{}: unknown key '{}' in [{}]{}", where(file_, k.source()), k.str(),
-        path_.empty() ? "top level" : path_,
-        hint.empty() ? fmt::format(" (known keys: {})", list)
-                     : fmt::format(" (did you mean '{}'?)", hint)));
+    throw ConfigError(fmt::format("{}: unknown key '{}' in [{}]{}", where(file_, k.source()),
+                                  k.str(), path_.empty() ? "top level" : path_,
+                                  hint.empty() ? fmt::format(" (known keys: {})", list)
+                                               : fmt::format(" (did you mean '{}'?)", hint)));
   }
 }
 

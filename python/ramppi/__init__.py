@@ -23,9 +23,12 @@ from ._plugins import (param, python_plugin_calls, register_cost, register_dynam
 from ._runs import load_study, run, study  # noqa: E402
 from ._toml import to_toml  # noqa: E402
 
+set_max_input_mib = _core.set_max_input_mib  # the size cap of input files (MiB, default 16)
+max_input_mib = _core.max_input_mib
+
 __version__ = _core.version
 
 __all__ = ["Controller", "Diagnostics", "Error", "ConfigError", "PluginError", "BackendError",
            "plugin_search_path", "validate", "param", "register_cost", "register_risk",
            "register_dynamics", "unregister", "registered_plugins", "python_plugin_calls",
-           "run", "study", "load_study", "to_toml"]
+           "run", "study", "load_study", "to_toml", "set_max_input_mib", "max_input_mib"]

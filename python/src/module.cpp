@@ -20,6 +20,7 @@
 #include "ramppi/config.hpp"
 #include "ramppi/controller.hpp"
 #include "ramppi/error.hpp"
+#include "ramppi/input_files.hpp"
 #include "ramppi/param_text.hpp"
 #include "ramppi/plugin_host.hpp"
 #include "ramppi/sim/simulator.hpp"
@@ -133,7 +134,8 @@ class PyController {
 
   // The last compute()'s diagnostics; the arrays take over the controller's buffers (no copy).
   py::dict diagnostics() {
-    if (!computed_) throw std::logic_error("diagnostics(): no compute() since the start, reset() or restart()");
+    if (!computed_)
+      throw std::logic_error("diagnostics(): no compute() since the start, reset() or restart()");
     if (!diag_.is_none()) return diag_;
     const auto& s = c_->config().settings;
     const py::ssize_t M = s.samples, K = s.horizon, nu = c_->control_dim();
@@ -150,10 +152,12 @@ class PyController {
       const py::ssize_t Mc = static_cast<py::ssize_t>(dg->cost.size());
       d["S"] = owned(std::move(dg->cost), {Mc});
       d["rho"] = owned(std::move(dg->risk), {static_cast<py::ssize_t>(dg->risk.size())});
-      d["S_tilde"] = owned(std::move(dg->total_cost), {static_cast<py::ssize_t>(dg->total_cost.size())});
+      d["S_tilde"] = owned(std::move(dg->total_cost),
+                           {static_cast<py::ssize_t>(dg->total_cost.size())});
       d["weights"] = owned(std::move(dg->weights), {static_cast<py::ssize_t>(dg->weights.size())});
       d["mean_sequence"] = owned(std::move(dg->mean_sequence), {K, nu});
-      const py::ssize_t Mu = static_cast<py::ssize_t>(dg->controls.size()) / std::max<py::ssize_t>(1, K * nu);
+      const py::ssize_t Mu = static_cast<py::ssize_t>(dg->controls.size()) /
+                             std::max<py::ssize_t>(1, K * nu);
       d["controls"] = owned(std::move(dg->controls), {Mu, K, nu});
       d["min_cost"] = dg->min_cost;
       d["penalised"] = dg->penalised;
@@ -167,10 +171,12 @@ class PyController {
   }
 
   // Rollouts of the dynamics from the last state: each sequence of `controls` ([M][K][nu]).
-  py::array_t<float> rollout(py::array_t<float, py::array::c_style | py::array::forcecast> controls) {
+  py::array_t<float> rollout(
+      py::array_t<float, py::array::c_style | py::array::forcecast> controls) {
     const int K = c_->config().settings.horizon, nu = c_->control_dim(), nx = c_->state_dim();
     if (controls.ndim() != 3 || controls.shape(1) != K || controls.shape(2) != nu)
-      throw std::invalid_argument(fmt::format("rollout: controls must be shaped (M, {}, {})", K, nu));
+      throw std::invalid_argument(
+          fmt::format("rollout: controls must be shaped (M, {}, {})", K, nu));
     if (last_x_.empty()) throw std::logic_error("rollout(): no compute() yet");
     const int M = static_cast<int>(controls.shape(0));
     std::vector<float> traj(static_cast<size_t>(M) * (K + 1) * nx);
@@ -189,7 +195,8 @@ class PyController {
       };
       store(0);
       for (int k = 0; k < K; ++k) {
-        dyn.descriptor().dynamics->step(dyn.params(), M, x.data(), U + k * nu, K * nu, dt, xn.data());
+        dyn.descriptor().dynamics->step(dyn.params(), M, x.data(), U + k * nu, K * nu, dt,
+                                        xn.data());
         std::swap(x, xn);
         store(k + 1);
       }
@@ -208,7 +215,8 @@ class PyController {
     computed_ = false;
   }
 
-  void restart(py::array_t<float, py::array::c_style | py::array::forcecast> V, unsigned iteration) {
+  void restart(py::array_t<float, py::array::c_style | py::array::forcecast> V,
+               unsigned iteration) {
     std::vector<float> v(V.data(), V.data() + V.size());
     {
       py::gil_scoped_release release;
@@ -298,7 +306,8 @@ class PyController {
     py::array a = py::array::ensure(h);
     if (!a) throw py::type_error("compute(x): x must be a 1-D numpy array of float32 or float64");
     if (a.ndim() != 1)
-      throw py::value_error(fmt::format("compute(x): x must be 1-D (the state), got {} dimensions", a.ndim()));
+      throw py::value_error(
+          fmt::format("compute(x): x must be 1-D (the state), got {} dimensions", a.ndim()));
     const py::dtype dt = a.dtype();
     const char kind = dt.kind();
     const py::ssize_t n = a.shape(0), stride = a.strides(0);
@@ -307,11 +316,13 @@ class PyController {
     if (kind == 'f' && dt.itemsize() == 4) {
       for (py::ssize_t i = 0; i < n; ++i) x_[i] = *reinterpret_cast<const float*>(p + i * stride);
     } else if (kind == 'f' && dt.itemsize() == 8) {
-      for (py::ssize_t i = 0; i < n; ++i) x_[i] = static_cast<float>(*reinterpret_cast<const double*>(p + i * stride));
+      for (py::ssize_t i = 0; i < n; ++i)
+        x_[i] = static_cast<float>(*reinterpret_cast<const double*>(p + i * stride));
     } else {
-      throw py::type_error(fmt::format("compute(x): x has dtype {}; pass float32 or float64 "
-                                       "(np.asarray(x, dtype=np.float64))",
-                                       dt.attr("name").cast<std::string>()));
+      throw py::type_error(
+          fmt::format("compute(x): x has dtype {}; pass float32 or float64 "
+                      "(np.asarray(x, dtype=np.float64))",
+                      dt.attr("name").cast<std::string>()));
     }
   }
 
@@ -351,8 +362,10 @@ py::dict summary_dict(const RunSummary& s) {
 
 // ramppi.run: the closed loop of `ramppi run`. Returns (summary.json text, log arrays or None).
 py::tuple run(const fs::path& config, const std::vector<std::string>& sets, const Paths& search,
-              const std::string& out, bool keep_log, double duration_s, int laps, py::object progress) {
-  Loaded l = load_file(config, sets, search, true, out.empty() || sets.empty() ? fs::path() : fs::path(out) / "config.toml");
+              const std::string& out, bool keep_log, double duration_s, int laps,
+              py::object progress) {
+  Loaded l = load_file(config, sets, search, true,
+                       out.empty() || sets.empty() ? fs::path() : fs::path(out) / "config.toml");
   if (duration_s > 0) l.simulation.run.duration_s = static_cast<float>(duration_s);
   if (laps >= 0) l.simulation.run.laps = laps;
   PyController pc(std::move(l.controller), config.string());
@@ -432,6 +445,14 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("default_plugin_search_path", [] { return default_plugin_search_path(); });
+  m.def(
+      "set_max_input_mib",
+      [](long long mib) { set_max_input_mib(mib < 0 ? 0 : static_cast<uint64_t>(mib)); },
+      py::arg("mib"),
+      "The size cap (MiB, default 16) of the config, track and study files this process reads; "
+      "ConfigError outside [1, 1048576].");
+  m.def(
+      "max_input_mib", [] { return max_input_mib(); }, "The size cap (MiB) of input files.");
 
   py::class_<PyController>(m, "_Controller")
       .def("compute", &PyController::compute, py::arg("x"))
@@ -444,17 +465,27 @@ PYBIND11_MODULE(_core, m) {
       .def("settings", &PyController::settings)
       .def("plugins", &PyController::plugins)
       .def_property_readonly("source", &PyController::source)
-      .def_property_readonly("state_size", [](PyController& c) { return c.controller().state_dim(); })
-      .def_property_readonly("control_size", [](PyController& c) { return c.controller().control_dim(); })
-      .def_property_readonly("iteration", [](PyController& c) { return c.controller().iteration(); })
-      .def_property_readonly("backend", [](PyController& c) { return c.controller().backend().name(); })
-      .def_property_readonly("backend_info", [](PyController& c) { return c.controller().backend().info(); })
-      .def_property_readonly("state_names", [](PyController& c) {
-        return std::string(c.controller().config().dynamics.descriptor().dynamics->state_names);
-      })
-      .def_property_readonly("control_names", [](PyController& c) {
-        return std::string(c.controller().config().dynamics.descriptor().dynamics->control_names);
-      })
+      .def_property_readonly("state_size",
+                             [](PyController& c) { return c.controller().state_dim(); })
+      .def_property_readonly("control_size",
+                             [](PyController& c) { return c.controller().control_dim(); })
+      .def_property_readonly("iteration",
+                             [](PyController& c) { return c.controller().iteration(); })
+      .def_property_readonly("backend",
+                             [](PyController& c) { return c.controller().backend().name(); })
+      .def_property_readonly("backend_info",
+                             [](PyController& c) { return c.controller().backend().info(); })
+      .def_property_readonly(
+          "state_names",
+          [](PyController& c) {
+            return std::string(c.controller().config().dynamics.descriptor().dynamics->state_names);
+          })
+      .def_property_readonly(
+          "control_names",
+          [](PyController& c) {
+            return std::string(
+                c.controller().config().dynamics.descriptor().dynamics->control_names);
+          })
       .def("world_json", [](PyController& c) { return world_json(*c.controller().config().world); })
       .def_property_readonly("python_plugins", [](PyController& c) {
         return python_plugins_of(c.controller().config());

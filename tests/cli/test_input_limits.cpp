@@ -36,7 +36,9 @@ Result sh(const std::string& cmd) {
 }
 
 // `ramppi ARGS` with a 60 s limit (exit 124 when it ran out).
-Result ramppi(const std::string& args) { return sh(fmt::format("timeout 60 {} {}", RAMPPI_CLI, args)); }
+Result ramppi(const std::string& args) {
+  return sh(fmt::format("timeout 60 {} {}", RAMPPI_CLI, args));
+}
 
 fs::path scratch(const std::string& name) {
   fs::path d = fs::temp_directory_path() / fmt::format("ramppi_test_limits_{}_{}", name, getpid());
@@ -80,13 +82,15 @@ TEST_CASE("a config that is a character device is refused at once, not read fore
     Result r = ramppi(fmt::format("validate {}", dev));
     CAPTURE(r.out);
     CHECK(r.code == 2);
-    CHECK(r.out.find(fmt::format("error: {}: is a character device, not a config file", dev)) != std::string::npos);
+    CHECK(r.out.find(fmt::format("error: {}: is a character device, not a config file", dev)) !=
+          std::string::npos);
     r = ramppi(fmt::format("run {} --out {}/x", dev, fs::temp_directory_path().string()));
     CHECK(r.code == 2);
     CHECK(r.out.find("is a character device") != std::string::npos);
     r = ramppi(fmt::format("bench {} --iterations 1", dev));
     CHECK(r.code == 2);
-    r = ramppi(fmt::format("study {} --out {}/x --dry-run", dev, fs::temp_directory_path().string()));
+    r = ramppi(
+        fmt::format("study {} --out {}/x --dry-run", dev, fs::temp_directory_path().string()));
     CAPTURE(r.out);
     CHECK(r.code == 2);
     CHECK(r.out.find("is a character device, not a study file") != std::string::npos);
@@ -99,10 +103,12 @@ TEST_CASE("a config that is a character device is refused at once, not read fore
 TEST_CASE("a study whose base is /dev/zero: a located error at the base key") {
   const fs::path d = scratch("base_dev");
   std::ofstream(d / "s.toml") << "[study]\nseeds = [1]\nbase = \"/dev/zero\"\n";
-  const Result r = ramppi(fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
+  const Result r = ramppi(
+      fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
   CAPTURE(r.out);
   CHECK(r.code == 2);
-  CHECK(r.out.find((d / "s.toml").string() + ":3:8: study.base = \"/dev/zero\": /dev/zero is not a regular file") !=
+  CHECK(r.out.find((d / "s.toml").string() +
+                   ":3:8: study.base = \"/dev/zero\": /dev/zero is not a regular file") !=
         std::string::npos);
   fs::remove_all(d);
 }
@@ -124,10 +130,37 @@ TEST_CASE("a track file that is a device, and a config past the size cap") {
   r = ramppi(fmt::format("validate {}", (d / "big.toml").string()));
   CAPTURE(r.out);
   CHECK(r.code == 0);
-  r = sh(fmt::format("RAMPPI_MAX_INPUT_MB=1 timeout 60 {} validate {}", RAMPPI_CLI, (d / "big.toml").string()));
+  // --max-input-mb on each command that reads configs; the environment has no say.
+  for (const char* cmd : {"validate {}", "run {} --out {}/o", "bench {} --iterations 1"}) {
+    CAPTURE(cmd);
+    r = sh(fmt::format("RAMPPI_MAX_INPUT_MB=64 timeout 60 {} {} --max-input-mb 1", RAMPPI_CLI,
+                       fmt::format(fmt::runtime(cmd), (d / "big.toml").string(), d.string())));
+    CAPTURE(r.out);
+    CHECK(r.code == 2);
+    CHECK(r.out.find(fmt::format("error: {}: {} bytes, more than the 1 MiB a config file may have "
+                                 "(--max-input-mb (C++: ramppi::set_max_input_mib) allows more)",
+                                 (d / "big.toml").string(), fs::file_size(d / "big.toml"))) !=
+          std::string::npos);
+  }
+  // A study's base, read under the study command's cap.
+  std::ofstream(d / "s.toml") << fmt::format("[study]\nseeds = [1]\nbase = \"{}\"\n",
+                                             (d / "big.toml").string());
+  r = ramppi(fmt::format("study {} --out {}/so --dry-run", (d / "s.toml").string(), d.string()));
+  CAPTURE(r.out);
+  CHECK(r.code == 0);
+  r = ramppi(fmt::format("study {} --out {}/so --dry-run --max-input-mb 1", (d / "s.toml").string(),
+                         d.string()));
   CAPTURE(r.out);
   CHECK(r.code == 2);
-  CHECK(r.out.find("bytes, more than the 1 MiB a config file may have (set RAMPPI_MAX_INPUT_MB") != std::string::npos);
+  CHECK(r.out.find("more than the 1 MiB a config file may have") != std::string::npos);
+  // Out of range: a located CLI error, not a silent default.
+  for (const char* bad : {"0", "-3", "1048577", "1e3"}) {
+    CAPTURE(bad);
+    r = ramppi(fmt::format("validate {} --max-input-mb {}", (d / "big.toml").string(), bad));
+    CAPTURE(r.out);
+    CHECK(r.code != 0);
+    CHECK(r.out.find("--max-input-mb") != std::string::npos);
+  }
   fs::remove_all(d);
 }
 
@@ -137,12 +170,15 @@ TEST_CASE("a track too long for its resolution is a located error before anythin
   for (const char* a : {"250000.0", "2.5e14"}) {
     CAPTURE(a);
     std::ofstream(d / "track.toml") << fmt::format(
-        "[track]\nhalf_width_m = 0.3\ncentreline = [[0.0, 0.0], [{0}, 0.0], [{0}, {0}], [0.0, {0}]]\n", a);
-    std::ofstream(d / "c.toml") << config(fmt::format("[world]\ntrack = \"{}\"\n", (d / "track.toml").string()));
+        "[track]\nhalf_width_m = 0.3\ncentreline = [[0.0, 0.0], [{0}, 0.0], [{0}, {0}], [0.0, {0}]]\n",
+        a);
+    std::ofstream(d / "c.toml") << config(
+        fmt::format("[world]\ntrack = \"{}\"\n", (d / "track.toml").string()));
     const Result r = ramppi(fmt::format("validate {}", (d / "c.toml").string()));
     CAPTURE(r.out);
     CHECK(r.code == 2);
-    CHECK(r.out.find((d / "track.toml").string() + ":3:14: track.centreline = ") != std::string::npos);
+    CHECK(r.out.find((d / "track.toml").string() + ":3:14: track.centreline = ") !=
+          std::string::npos);
     CHECK(r.out.find("m long: at spacing_m = 0.01 that is") != std::string::npos);
     CHECK(r.out.find("more than the 1000000 a track may have") != std::string::npos);
     CHECK(r.out.find("bad_alloc") == std::string::npos);
@@ -151,10 +187,12 @@ TEST_CASE("a track too long for its resolution is a located error before anythin
   // A tile track of 2 million moves.
   {
     const int k = 500000;
-    std::ofstream(d / "tiles.toml") << "[track]\ntiles = \"" << std::string(k, 'u') << std::string(k, 'r')
-                                    << std::string(k, 'd') << std::string(k, 'l') << "\"\n";
+    std::ofstream(d / "tiles.toml")
+        << "[track]\ntiles = \"" << std::string(k, 'u') << std::string(k, 'r')
+        << std::string(k, 'd') << std::string(k, 'l') << "\"\n";
   }
-  std::ofstream(d / "c2.toml") << config(fmt::format("[world]\ntrack = \"{}\"\n", (d / "tiles.toml").string()));
+  std::ofstream(d / "c2.toml") << config(
+      fmt::format("[world]\ntrack = \"{}\"\n", (d / "tiles.toml").string()));
   const Result r = ramppi(fmt::format("validate {}", (d / "c2.toml").string()));
   CHECK(r.code == 2);
   CHECK(r.out.find((d / "tiles.toml").string() + ":2:9: track.tiles = ") != std::string::npos);
@@ -169,24 +207,29 @@ TEST_CASE("study-file errors carry line and column; a too long base path is loca
     std::string body, expect;
   };
   const Case cases[] = {
-      {"[grid]\n\"controller.samples\" = []\n", ":5:24: grid.\"controller.samples\": write the values"},
+      {"[grid]\n\"controller.samples\" = []\n",
+       ":5:24: grid.\"controller.samples\": write the values"},
       {"[variants.controller]\n", ":4:1: [variants.controller] needs named variants"},
-      {"[variants.controller]\na = 3\n", ":5:5: variants.controller.a: write the variant as a table"},
+      {"[variants.controller]\na = 3\n",
+       ":5:5: variants.controller.a: write the variant as a table"},
       {"[variants.laps]\na = { }\n", ":4:1: [variants.laps]: 'laps' is a column of results.csv"},
-      {"[set]\n\"cost.5.weight\" = 1.0\n", ":5:19: \"cost.5.weight\": '5' is not an index of the array"},
+      {"[set]\n\"cost.5.weight\" = 1.0\n",
+       ":5:19: \"cost.5.weight\": '5' is not an index of the array"},
       {"[grid]\nrisk = [1]\n", ":5:9: risk = 1: must be true or false"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.body);
     std::ofstream(d / "s.toml") << "[study]\nbase = \"base.toml\"\nseeds = [1]\n" << c.body;
-    const Result r = ramppi(fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
+    const Result r = ramppi(
+        fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
     CAPTURE(r.out);
     CHECK(r.code == 2);
     CHECK(r.out.find((d / "s.toml").string() + c.expect) != std::string::npos);
   }
   const std::string long_base = std::string(300, 'a') + "/" + std::string(5000, 'b') + ".toml";
   std::ofstream(d / "s.toml") << "[study]\nseeds = [1]\nbase = \"" << long_base << "\"\n";
-  const Result r = ramppi(fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
+  const Result r = ramppi(
+      fmt::format("study {} --out {}/out --dry-run", (d / "s.toml").string(), d.string()));
   CAPTURE(r.out.substr(0, 400));
   CHECK(r.code == 2);
   CHECK(r.out.find((d / "s.toml").string() + ":3:8: study.base = ") != std::string::npos);

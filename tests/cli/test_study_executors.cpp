@@ -171,6 +171,13 @@ TEST_CASE(
   CHECK(dry.out.find("--dependency=afterany:") != std::string::npos);
   CHECK(!fs::exists(S / "manifest.toml"));
   CHECK(!fs::exists(d / "fake-slurm" / "sbatch.log"));
+  CHECK(dry.out.find("--max-input-mb") == std::string::npos);  // the default cap: nothing to pass
+  // The tasks and the collect job read the points' configs under the submitter's input cap.
+  const Result capped = sh(submit + " --dry-run --max-input-mb 64");
+  INFO(capped.out);
+  CHECK(capped.code == 0);
+  CHECK(capped.out.find("study --max-input-mb 64 --run-point ") != std::string::npos);
+  CHECK(capped.out.find("study --max-input-mb 64 --collect ") != std::string::npos);
 
   const Result sub = sh(submit);
   INFO(sub.out);

@@ -14,9 +14,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "ramppi/sim/world.hpp"
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/sim/world.hpp"
 
 namespace {
 
@@ -50,45 +50,49 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
   }
   // Both RA-MPPI kernel layouts (controller.cuda.risk_layout), each against the CPU backend.
   for (const auto layout : {ramppi::CudaRiskLayout::block, ramppi::CudaRiskLayout::split})
-  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
-    CAPTURE(name);
-    CAPTURE(static_cast<int>(layout));
-    auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
-    gpu_cfg.settings.cuda.risk_layout = layout;
-    if (layout == ramppi::CudaRiskLayout::split && !gpu_cfg.risk.enabled) continue;  // MPPI: one layout
-    const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
-    const bool counting = name.rfind("chance", 0) == 0;
-    ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
-    std::vector<float> x(cpu.state_dim(), 0.f);
-    if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
-    if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
-    if (cpu.state_dim() == 1) x = {0.f};
-    for (int it = 0; it < 3; ++it) {
-      const auto uc = cpu.compute(x), ug = gpu.compute(x);
-      const auto& dc = cpu.diagnostics();
-      const auto& dg = gpu.diagnostics();
-      float du = 0, dS = 0, drho = 0, dctl = 0;
-      for (size_t i = 0; i < dc.controls.size(); ++i) du = std::max(du, std::abs(dc.controls[i] - dg.controls[i]));
-      for (size_t m = 0; m < dc.cost.size(); ++m) {
-        dS = std::max(dS, rel(dc.cost[m], dg.cost[m]));
-        drho = std::max(drho, counting ? std::abs(dc.risk[m] - dg.risk[m]) : rel(dc.risk[m], dg.risk[m]));
+    for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+      CAPTURE(name);
+      CAPTURE(static_cast<int>(layout));
+      auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+      auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+      gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
+      gpu_cfg.settings.cuda.risk_layout = layout;
+      if (layout == ramppi::CudaRiskLayout::split && !gpu_cfg.risk.enabled)
+        continue;  // MPPI: one layout
+      const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
+      const bool counting = name.rfind("chance", 0) == 0;
+      ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
+      std::vector<float> x(cpu.state_dim(), 0.f);
+      if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+      if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
+      if (cpu.state_dim() == 1) x = {0.f};
+      for (int it = 0; it < 3; ++it) {
+        const auto uc = cpu.compute(x), ug = gpu.compute(x);
+        const auto& dc = cpu.diagnostics();
+        const auto& dg = gpu.diagnostics();
+        float du = 0, dS = 0, drho = 0, dctl = 0;
+        for (size_t i = 0; i < dc.controls.size(); ++i)
+          du = std::max(du, std::abs(dc.controls[i] - dg.controls[i]));
+        for (size_t m = 0; m < dc.cost.size(); ++m) {
+          dS = std::max(dS, rel(dc.cost[m], dg.cost[m]));
+          drho = std::max(drho, counting ? std::abs(dc.risk[m] - dg.risk[m])
+                                         : rel(dc.risk[m], dg.risk[m]));
+        }
+        for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
+        CAPTURE(it);
+        CAPTURE(du);
+        CAPTURE(dS);
+        CAPTURE(drho);
+        CAPTURE(dctl);
+        // Iteration 0 samples around the same V; later V carries the previous weights' rounding.
+        CHECK(du <= (it == 0 ? 1e-5f : 1e-4f));
+        CHECK(dS <= 1e-3f);
+        if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
+        CHECK(dctl <= 2e-2f);
+        MESSAGE(name << " it " << it << ": max |dU| " << du << ", rel dS " << dS << ", drho "
+                     << drho << ", |du0| " << dctl);
       }
-      for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
-      CAPTURE(it);
-      CAPTURE(du);
-      CAPTURE(dS);
-      CAPTURE(drho);
-      CAPTURE(dctl);
-      // Iteration 0 samples around the same V; later V carries the previous weights' rounding.
-      CHECK(du <= (it == 0 ? 1e-5f : 1e-4f));
-      CHECK(dS <= 1e-3f);
-      if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
-      CHECK(dctl <= 2e-2f);
-      MESSAGE(name << " it " << it << ": max |dU| " << du << ", rel dS " << dS << ", drho " << drho << ", |du0| " << dctl);
     }
-  }
 }
 
 TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
@@ -99,7 +103,8 @@ TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
   }
   std::string text = ramppi::test::cuda_configs().front().second;
   text.replace(text.find("rollouts = 64"), 13, "rollouts = 0");
-  text.replace(text.find("samples = 256"), 13, "samples = 5000");  // several update blocks, a ragged tail
+  text.replace(text.find("samples = 256"), 13,
+               "samples = 5000");  // several update blocks, a ragged tail
   auto a = ramppi::parse_world_config(text, "mppi");
   auto b = ramppi::parse_world_config(text, "mppi");
   b.settings.backend = ramppi::BackendKind::cuda;
@@ -162,8 +167,8 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
     const std::string mode = fast ? "fast math" : "precise";
     MESSAGE(mode << ": mean S rel " << dS << ", mean rho rel " << drho
-            << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
-            << "), |du0| " << dctl);
+                 << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
+                 << "), |du0| " << dctl);
     // Measured on an H100 (2026-12-13): worst sample 1.3e-5 precise, 2.6e-5 fast math; means
     // 1e-8 / 2.6e-7; control 6e-8 / 1.2e-7. The bounds leave room for indicator flips.
     CHECK(dS <= 1e-4);
@@ -183,10 +188,9 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
     MESSAGE("SKIPPED: no CUDA device: " << why);
     return;
   }
-  const char* before = std::getenv("RAMPPI_CUDA_RISK_LAYOUT");
-  const std::string saved = before ? before : "";
-  for (const char* layout : {"block", "split"}) {
-    setenv("RAMPPI_CUDA_RISK_LAYOUT", layout, 1);
+  // The layout is controller.cuda.risk_layout (the RAMPPI_CUDA_RISK_LAYOUT variable this test
+  // once set is gone: setting it tested the automatic layout twice).
+  for (const auto layout : {ramppi::CudaRiskLayout::block, ramppi::CudaRiskLayout::split}) {
     for (int N : {1, 2, 31, 65, 129, 300, 1100}) {
       for (const char* risk : {"plugin = \"var\"\nalpha = 0.9", "plugin = \"cvar\"\nalpha = 0.7"}) {
         std::string text = ramppi::test::di_config(risk, "plugin = \"gaussian\"\nstd = [1.0]");
@@ -195,6 +199,7 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
         auto a = ramppi::parse_world_config(text, "sort");
         auto b = ramppi::parse_world_config(text, "sort");
         b.settings.backend = ramppi::BackendKind::cuda;
+        b.settings.cuda.risk_layout = layout;
         ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
         const std::vector<float> x = {0, 0, 0, 0};
         cpu.compute(x);
@@ -202,17 +207,13 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
         float drho = 0;
         for (size_t m = 0; m < cpu.diagnostics().risk.size(); ++m)
           drho = std::max(drho, rel(cpu.diagnostics().risk[m], gpu.diagnostics().risk[m]));
-        CAPTURE(layout);
+        CAPTURE(layout == ramppi::CudaRiskLayout::split ? "split" : "block");
         CAPTURE(N);
         CAPTURE(risk);
         CHECK(drho <= 1e-3f);
       }
     }
   }
-  if (before)
-    setenv("RAMPPI_CUDA_RISK_LAYOUT", saved.c_str(), 1);
-  else
-    unsetenv("RAMPPI_CUDA_RISK_LAYOUT");
 }
 
 // Controller::mean_sequence() and restart(V, i) on the CUDA backend (what `ramppi bench
@@ -248,7 +249,8 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   ramppi::Controller fresh(std::move(c));
   fresh.restart(Vg, next);
   const auto u_again = fresh.compute(x);
-  for (size_t j = 0; j < u_next.size(); ++j) CHECK(u_again[j] == doctest::Approx(u_next[j]).epsilon(1e-6));
+  for (size_t j = 0; j < u_next.size(); ++j)
+    CHECK(u_again[j] == doctest::Approx(u_next[j]).epsilon(1e-6));
   const auto& S_again = fresh.diagnostics().cost;
   REQUIRE(S_again.size() == S_next.size());
   float dS = 0;

@@ -20,6 +20,7 @@
 #include <string>
 #include <string_view>
 
+#include "../../framework/sim/src/track_geometry.hpp"
 #include "../../framework/study/src/study_model.hpp"
 #include "ramppi/error.hpp"
 #include "ramppi/sim/simulator.hpp"
@@ -33,7 +34,8 @@ namespace {
 struct Scratch {
   fs::path dir;
   Scratch() {
-    const fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm") : fs::temp_directory_path();
+    const fs::path base = fs::is_directory("/dev/shm") ? fs::path("/dev/shm")
+                                                       : fs::temp_directory_path();
     dir = base / fmt::format("ramppi-fuzz-{}", getpid());
     fs::remove_all(dir);
     fs::create_directories(dir / "fuzz_studies");  // beside configs/studies, one level down
@@ -66,6 +68,14 @@ const Scratch& scratch() {
   static Scratch s;
   return s;
 }
+
+// A track's side widths and grid may take up to 1e9 search steps (12 s on one core, minutes
+// under the sanitizers); here 1e8 (the shipped tracks at 1 cm need 2e7 to 7e7), so that a slow
+// shape is refused, as a ConfigError like any other, well before libFuzzer's timeout.
+[[maybe_unused]] const bool kBudgetSet = [] {
+  ramppi::detail::set_track_search_budget(100'000'000LL);
+  return true;
+}();
 
 void write(const fs::path& f, const uint8_t* data, size_t size) {
   std::ofstream out(f, std::ios::binary | std::ios::trunc);

@@ -18,6 +18,15 @@ set(env
   "RAMPPI_BINARY_DIR=${PROJECT_BINARY_DIR}"
   "RAMPPI_CLI=$<TARGET_FILE:ramppi_cli>"
   "PYTHONDONTWRITEBYTECODE=1")
+# Under the sanitizers (tools/sanitize.sh) the interpreter, which is not instrumented, loads the
+# instrumented _core: the ASan runtime must be loaded first (LD_PRELOAD), and CPython's own
+# allocations left at exit are not leaks of ours (the CLI's are checked by the cli test).
+set(RAMPPI_TEST_PYTHON_PRELOAD "" CACHE STRING
+    "A library preloaded into the Python tests' interpreter (tools/sanitize.sh: the ASan runtime)")
+if(RAMPPI_TEST_PYTHON_PRELOAD)
+  list(APPEND env "LD_PRELOAD=${RAMPPI_TEST_PYTHON_PRELOAD}"
+       "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:abort_on_error=1")
+endif()
 add_test(NAME python
   COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -m "not install"
           ${CMAKE_CURRENT_SOURCE_DIR})

@@ -212,6 +212,27 @@ def test_unknown_key_error(tmp_path):
     assert e.value.key == "controller.sampels" and "did you mean 'samples'" in str(e.value)
 
 
+def test_input_size_cap(tmp_path):
+    """ramppi.set_max_input_mib is the CLI's --max-input-mb: the same cap, the same message."""
+    f = tmp_path / "big.toml"
+    f.write_text(CVAR.read_text() + ("# " + "x" * 1022 + "\n") * 2048)  # 2 MiB of comments
+    assert ramppi.max_input_mib() == 16
+    ramppi.Controller.from_file(f, overrides=SMALL)
+    try:
+        ramppi.set_max_input_mib(1)
+        assert ramppi.max_input_mib() == 1
+        with pytest.raises(ramppi.ConfigError) as e:
+            ramppi.Controller.from_file(f)
+        assert str(e.value) == cli_error("validate", f, "--max-input-mb", "1")
+        assert "more than the 1 MiB a config file may have" in str(e.value)
+        for bad in (0, -1, 1 << 21):
+            with pytest.raises(ramppi.ConfigError):
+                ramppi.set_max_input_mib(bad)
+        assert ramppi.max_input_mib() == 1
+    finally:
+        ramppi.set_max_input_mib(16)
+
+
 def test_override_error_names_the_override():
     with pytest.raises(ramppi.ConfigError) as e:
         ramppi.Controller.from_file(CVAR, overrides={"controller.risk.alpha": 1.5})

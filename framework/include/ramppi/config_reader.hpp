@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "ramppi/error.hpp"
+#include "ramppi/input_files.hpp"
 #include "ramppi/plugin_host.hpp"
 
 namespace ramppi {
@@ -29,14 +30,7 @@ std::string closest(std::string_view key, const std::vector<std::string>& known)
 toml::table parse_toml(std::string_view text, const std::string& file);
 toml::table parse_toml_file(const std::string& file);
 
-// Input files (configs, tracks, studies) are read only when they are regular files of at most
-// input_file_limit() bytes: $RAMPPI_MAX_INPUT_MB (a whole number of MiB), default 16. A device
-// such as /dev/zero, a folder or a file past the cap is a ConfigError naming the file and what
-// it is; `what` names the kind of file ("config", "track", "study"). check_input_file only
-// checks; read_input_file also reads (at most the cap, should the file grow meanwhile).
-uint64_t input_file_limit();
-void check_input_file(const std::string& file, const char* what = "config");
-std::string read_input_file(const std::string& file, const char* what = "config");
+// Input files are read through read_input_file (input_files.hpp: regular files within a size cap).
 
 class TableReader {
  public:

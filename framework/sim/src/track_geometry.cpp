@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -12,19 +13,28 @@
 
 namespace ramppi::detail {
 
+namespace {
+std::atomic<long long> g_track_search_budget{kDefaultTrackSearchBudget};
+}  // namespace
+
+void set_track_search_budget(long long steps) { g_track_search_budget.store(steps); }
+long long track_search_budget() { return g_track_search_budget.load(); }
+
 void check_track_points(double length_m, double spacing_m) {
   const double n = length_m / spacing_m;
   if (!(n <= kMaxTrackPoints))
-    bad(fmt::format("the centreline is {:.6g} m long: at spacing_m = {} that is {:.3g} points, more "
-                    "than the {:.0f} a track may have (length / spacing_m); use a larger spacing_m "
-                    "or check the coordinates (m)",
-                    length_m, spacing_m, n, kMaxTrackPoints));
+    bad(fmt::format(
+        "the centreline is {:.6g} m long: at spacing_m = {} that is {:.3g} points, more "
+        "than the {:.0f} a track may have (length / spacing_m); use a larger spacing_m "
+        "or check the coordinates (m)",
+        length_m, spacing_m, n, kMaxTrackPoints));
 }
 
 void check_grid_cells(double width_m, double height_m, double cell_m) {
   const double cells = std::ceil(width_m / cell_m) * std::ceil(height_m / cell_m);
   if (!(cells <= kMaxGridCells))
-    bad(fmt::format("the track's grid would cover {:.6g} x {:.6g} m: at cell_m = {} that is {:.3g} "
+    bad(
+        fmt::format("the track's grid would cover {:.6g} x {:.6g} m: at cell_m = {} that is {:.3g} "
                     "cells, more than the {:.0f} allowed; use a larger cell_m or check the "
                     "coordinates (m)",
                     width_m, height_m, cell_m, cells, kMaxGridCells));
@@ -47,12 +57,12 @@ void clean_polyline(std::vector<float>& xy, std::vector<float>* per_point, const
     out.push_back(py);
     if (per_point) pp.push_back((*per_point)[i]);
   }
-  while (out.size() >= 4 &&
-         std::hypot(out[0] - out[out.size() - 2], out[1] - out.back()) < 1e-7f) {
+  while (out.size() >= 4 && std::hypot(out[0] - out[out.size() - 2], out[1] - out.back()) < 1e-7f) {
     out.resize(out.size() - 2);
     if (per_point) pp.pop_back();
   }
-  if (out.size() < 6) bad(fmt::format("{}: a closed centreline needs at least 3 distinct points", what));
+  if (out.size() < 6)
+    bad(fmt::format("{}: a closed centreline needs at least 3 distinct points", what));
   xy = std::move(out);
   if (per_point) *per_point = std::move(pp);
 }
@@ -96,7 +106,8 @@ std::vector<double> gauss_smooth(const std::vector<double>& xy, double sigma_pts
   const int rad = std::min(n / 2, static_cast<int>(std::ceil(3.0 * sigma_pts)));
   std::vector<double> w(2 * rad + 1);
   double sum = 0;
-  for (int k = -rad; k <= rad; ++k) sum += (w[k + rad] = std::exp(-0.5 * k * k / (sigma_pts * sigma_pts)));
+  for (int k = -rad; k <= rad; ++k)
+    sum += (w[k + rad] = std::exp(-0.5 * k * k / (sigma_pts * sigma_pts)));
   for (auto& v : w) v /= sum;
   std::vector<double> out(xy.size(), 0.0);
   for (int i = 0; i < n; ++i) {
@@ -138,6 +149,17 @@ void finish_track(Track& t, float cell, float margin, double window) {
   t.s.resize(n);
   for (int i = 0; i < n; ++i) t.s[i] = static_cast<float>(idx->centre.cum[i]);
 
+  // The searches below are budgeted (track_search_budget()): checked per vertex and per cell.
+  g_search_work = 0;
+  const long long budget = track_search_budget();
+  auto check_work = [&](const char* stage) {
+    if (g_search_work > budget)
+      bad(
+          fmt::format("track '{}': building its {} needs more than {:.0e} nearest-point search "
+                      "steps (grid cells far from the centreline: check the coordinates for a "
+                      "stray point, or use a larger cell_m or a smaller grid_margin_m)",
+                      t.name, stage, static_cast<double>(budget)));
+  };
   // Side widths: along the vertex normal to the first point outside the walls.
   t.left_width.resize(n);
   t.right_width.resize(n);
@@ -150,7 +172,9 @@ void finish_track(Track& t, float cell, float margin, double window) {
       const double nxl = -idx->centre.ty[i], nyl = idx->centre.tx[i];
       for (int side = 0; side < 2; ++side) {
         const double sg = side == 0 ? 1.0 : -1.0;
-        auto dist = [&](double a) { return idx->wall_distance(px + sg * a * nxl, py + sg * a * nyl); };
+        auto dist = [&](double a) {
+          return idx->wall_distance(px + sg * a * nxl, py + sg * a * nyl);
+        };
         double lo = 0, hi = 0;
         const double step = 0.01, maxa = 4.0;
         if (dist(0) <= 0) {
@@ -168,6 +192,7 @@ void finish_track(Track& t, float cell, float margin, double window) {
         }
         (side == 0 ? t.left_width : t.right_width)[i] = static_cast<float>(0.5 * (lo + hi));
       }
+      check_work("side widths");
     }
     t.half_width.resize(n);
     for (int i = 0; i < n; ++i) t.half_width[i] = std::min(t.left_width[i], t.right_width[i]);
@@ -199,6 +224,7 @@ void finish_track(Track& t, float cell, float margin, double window) {
       g[1] = static_cast<float>(s);
       if (g[1] >= t.length) g[1] = 0.f;
       g[2] = static_cast<float>(d + std::abs(e));
+      check_work("grid");
     }
   }
   t.index = std::move(idx);
@@ -235,7 +261,8 @@ std::vector<double> spline_closed(const std::vector<double>& xy, double spacing,
     Eigen::VectorXd rhs(n);
     for (int i = 0; i < n; ++i) {
       const int a = (i + n - 1) % n, b = (i + 1) % n;
-      rhs[i] = 6 * ((xy[2 * b + c] - xy[2 * i + c]) / h[i] - (xy[2 * i + c] - xy[2 * a + c]) / h[a]);
+      rhs[i] = 6 *
+               ((xy[2 * b + c] - xy[2 * i + c]) / h[i] - (xy[2 * i + c] - xy[2 * a + c]) / h[a]);
     }
     M[c] = lu.solve(rhs);
   }
@@ -256,6 +283,5 @@ std::vector<double> spline_closed(const std::vector<double>& xy, double spacing,
   }
   return out;
 }
-
 
 }  // namespace ramppi::detail

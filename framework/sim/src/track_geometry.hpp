@@ -14,10 +14,15 @@
 
 namespace ramppi::detail {
 
+// Work of the nearest-point searches on this thread (buckets visited + segments tested), for
+// finish_track's budget: a track whose grid would take minutes to fill is an error instead.
+inline thread_local long long g_search_work = 0;
+
 // A closed polyline with segment buckets for nearest-point queries.
 struct Poly {
-  std::vector<double> x, y;    // n points
-  std::vector<double> cum;     // n + 1 cumulative lengths (cum[n] = length)
+  static constexpr double kMaxBuckets = 4e6;  // 16 MB of bucket starts
+  std::vector<double> x, y;                   // n points
+  std::vector<double> cum;                    // n + 1 cumulative lengths (cum[n] = length)
   std::vector<double> tx, ty;  // unit tangent at each vertex (mean of the two segments)
   double length = 0;
   double bx0 = 0, by0 = 0, bc = 0.05;
@@ -57,9 +62,13 @@ struct Poly {
       tx[i] = ux / ul;
       ty[i] = uy / ul;
     }
-    double minx = *std::min_element(x.begin(), x.end()), maxx = *std::max_element(x.begin(), x.end());
-    double miny = *std::min_element(y.begin(), y.end()), maxy = *std::max_element(y.begin(), y.end());
-    bc = bucket;
+    double minx = *std::min_element(x.begin(), x.end()),
+           maxx = *std::max_element(x.begin(), x.end());
+    double miny = *std::min_element(y.begin(), y.end()),
+           maxy = *std::max_element(y.begin(), y.end());
+    // Buckets of `bucket` m, larger where the box would need more than kMaxBuckets of them (a
+    // track hundreds of metres wide): the searches stay exact, the index stays small.
+    bc = std::max(bucket, std::sqrt((maxx - minx + bucket) * (maxy - miny + bucket) / kMaxBuckets));
     bx0 = minx - bc;
     by0 = miny - bc;
     bnx = static_cast<int>(std::ceil((maxx - minx) / bc)) + 2;
@@ -126,6 +135,7 @@ struct Poly {
         for (int i = ci - r; i <= ci + r; i += (edge || r == 0) ? 1 : 2 * r) {
           if (i < 0 || i >= bnx) continue;
           const int b = j * bnx + i;
+          g_search_work += 1 + bstart[b + 1] - bstart[b];
           for (int k = bstart[b]; k < bstart[b + 1]; ++k) {
             const int s = bitems[k];
             if (keep(s)) test_segment(s, qx, qy, best);
@@ -261,7 +271,6 @@ struct TrackIndex {
   }
 };
 
-
 constexpr double kPiD = 3.14159265358979323846;
 constexpr double kBucket = 0.05;  // m, bucket of the segment index
 
@@ -272,6 +281,14 @@ constexpr double kBucket = 0.05;  // m, bucket of the segment index
 // (the walls' box plus the margin at cell_m; 12 bytes each).
 constexpr double kMaxTrackPoints = 1e6;
 constexpr double kMaxGridCells = 4e7;
+// And at most this much search work to fill the side widths and the grid (g_search_work;
+// about 12 s on one core): the shipped tracks at 1 cm need 2e7 to 7e7; a shape whose grid
+// cells lie far from the centreline (a stray point, huge loops of a spline through it) would
+// take minutes or hours, and is an error instead. Not a setting: set_track_search_budget is
+// for the tests and the fuzz target, which lower it (a process-wide value).
+constexpr long long kDefaultTrackSearchBudget = 1'000'000'000LL;
+void set_track_search_budget(long long steps);
+long long track_search_budget();
 // Throws ConfigError saying which of length x resolution is too large, and what to change.
 void check_track_points(double length_m, double spacing_m);
 void check_grid_cells(double width_m, double height_m, double cell_m);

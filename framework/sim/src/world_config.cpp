@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "ramppi/sim/track.hpp"
 #include "ramppi/config_reader.hpp"
+#include "ramppi/sim/track.hpp"
 
 namespace ramppi {
 
@@ -33,7 +33,9 @@ WorldData read_world(const toml::table& t, const std::string& source,
     if (row != 3 || obs->size() % 3 != 0)
       r.fail("obstacles", "write obstacles as rows [[x, y, r], ...] (m)");
     for (size_t i = 0; i < obs->size(); ++i) {
-      r.require(std::isfinite((*obs)[i]), "obstacles", "every value must be finite");
+      // Finite as the 32-bit float it is kept as (1e39 would be inf).
+      r.require(std::isfinite(static_cast<float>((*obs)[i])), "obstacles",
+                "every value must be finite, within a 32-bit float's range (|v| < 3.4e38)");
       if (i % 3 == 2) r.require((*obs)[i] > 0, "obstacles", "every radius must be > 0");
       w.obstacles.push_back(static_cast<float>((*obs)[i]));
     }
@@ -51,9 +53,8 @@ WorldData read_world(const toml::table& t, const std::string& source,
     rr.finish();
     try {
       auto drawn = random_obstacles(*track, static_cast<int>(count), static_cast<float>(radius),
-                                    seed,
-                                    static_cast<float>(spacing), static_cast<float>(clearance),
-                                    static_cast<float>(margin));
+                                    seed, static_cast<float>(spacing),
+                                    static_cast<float>(clearance), static_cast<float>(margin));
       w.obstacles.insert(w.obstacles.end(), drawn.begin(), drawn.end());
     } catch (const std::exception& e) {
       rr.fail_here(fmt::format("cannot place the obstacles: {}", e.what()));

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "ramppi/error.hpp"
+#include "ramppi/input_files.hpp"
 #include "ramppi/sim/text_files.hpp"
 #include "study_dir.hpp"
 
@@ -119,8 +120,9 @@ class SlurmExecutor final : public Executor {
     const QueueStates q = queue_states(arrays);
     std::set<std::string> queued;
     for (const auto& [task, state] : q.state)
-      if (state == "RUNNING" || state == "PENDING" || state == "CONFIGURING" || state == "COMPLETING" ||
-          state == "REQUEUED" || state == "RESIZING" || state == "SUSPENDED")
+      if (state == "RUNNING" || state == "PENDING" || state == "CONFIGURING" ||
+          state == "COMPLETING" || state == "REQUEUED" || state == "RESIZING" ||
+          state == "SUSPENDED")
         queued.insert(task.substr(0, task.find('_')));
     if (!queued.empty())
       throw ConfigError(fmt::format(
@@ -135,8 +137,10 @@ class SlurmExecutor final : public Executor {
     const FixedStudy& f = pr.fixed;
     const fs::path dir = fs::absolute(f.dir).lexically_normal();
     if (dir.string().find_first_of(" \t\n'\"") != std::string::npos)
-      throw ConfigError(fmt::format("--out {}: Slurm's #SBATCH lines take no spaces or quotes in "
-                                    "a path; give another folder", dir.string()));
+      throw ConfigError(
+          fmt::format("--out {}: Slurm's #SBATCH lines take no spaces or quotes in "
+                      "a path; give another folder",
+                      dir.string()));
     if (so.points_per_task < 1) throw ConfigError("--points-per-task: must be >= 1");
     const int gpus = so.gpus_per_run >= 0 ? so.gpus_per_run : pr.uses_cuda ? 1 : 0;
     const size_t per = static_cast<size_t>(so.points_per_task);
@@ -144,14 +148,17 @@ class SlurmExecutor final : public Executor {
     if (!o.dry_run && !pr.todo.empty() && have_command("scancel"))
       // The collect jobs of earlier submissions that have not run are replaced by this one's.
       for (const auto& s : submissions(dir))
-        if (!s.collect_job.empty()) (void)capture("scancel " + shell_quote(s.collect_job) + " >/dev/null 2>&1");
-    fmt::print("study {}: {} points ({} axes x {} seeds), {} done before, {} to run{}; Slurm: {} array "
-               "task{} of at most {} point{}, {} CPU{}{} each\n",
-               pr.study.file.string(), f.points.size(), pr.study.axes.size(), pr.study.seeds.size(),
-               pr.reused, pr.todo.size(),
-               pr.changed ? fmt::format(" ({} with a changed config)", pr.changed) : "", tasks,
-               tasks == 1 ? "" : "s", per, per == 1 ? "" : "s", so.cpus_per_run,
-               so.cpus_per_run == 1 ? "" : "s", gpus > 0 ? fmt::format(" and {} GPU{}", gpus, gpus == 1 ? "" : "s") : "");
+        if (!s.collect_job.empty())
+          (void)capture("scancel " + shell_quote(s.collect_job) + " >/dev/null 2>&1");
+    fmt::print(
+        "study {}: {} points ({} axes x {} seeds), {} done before, {} to run{}; Slurm: {} array "
+        "task{} of at most {} point{}, {} CPU{}{} each\n",
+        pr.study.file.string(), f.points.size(), pr.study.axes.size(), pr.study.seeds.size(),
+        pr.reused, pr.todo.size(),
+        pr.changed ? fmt::format(" ({} with a changed config)", pr.changed) : "", tasks,
+        tasks == 1 ? "" : "s", per, per == 1 ? "" : "s", so.cpus_per_run,
+        so.cpus_per_run == 1 ? "" : "s",
+        gpus > 0 ? fmt::format(" and {} GPU{}", gpus, gpus == 1 ? "" : "s") : "");
     std::fflush(stdout);
     if (o.dry_run) check_points(pr);
     if (pr.todo.empty()) {
@@ -166,7 +173,9 @@ class SlurmExecutor final : public Executor {
     if (ramppi.empty()) {
       std::error_code ec;
       ramppi = fs::read_symlink("/proc/self/exe", ec).string();
-      if (ec) throw std::runtime_error("cannot tell this executable's path (/proc/self/exe): give the ramppi command");
+      if (ec)
+        throw std::runtime_error(
+            "cannot tell this executable's path (/proc/self/exe): give the ramppi command");
     }
 
     std::string task_lines;
@@ -182,16 +191,22 @@ class SlurmExecutor final : public Executor {
     for (const auto& a : so.sbatch_args) common.push_back(a);
 
     const std::string name = job_name(pr.study);
-    std::vector<std::string> array_args{
-        "--job-name=" + name,
-        fmt::format("--array=0-{}{}", tasks - 1, so.max_parallel > 0 ? fmt::format("%{}", so.max_parallel) : ""),
-        "--chdir=" + dir.string(),
-        "--output=" + (sub / "task-%a.out").string(),
-        "--error=" + (sub / "task-%a.err").string(),
-        "--ntasks=1",
-        fmt::format("--cpus-per-task={}", so.cpus_per_run)};
+    std::vector<std::string> array_args{"--job-name=" + name,
+                                        fmt::format("--array=0-{}{}", tasks - 1,
+                                                    so.max_parallel > 0
+                                                        ? fmt::format("%{}", so.max_parallel)
+                                                        : ""),
+                                        "--chdir=" + dir.string(),
+                                        "--output=" + (sub / "task-%a.out").string(),
+                                        "--error=" + (sub / "task-%a.err").string(),
+                                        "--ntasks=1",
+                                        fmt::format("--cpus-per-task={}", so.cpus_per_run)};
     if (gpus > 0) array_args.push_back(fmt::format("--gres=gpu:{}", gpus));
     array_args.insert(array_args.end(), common.begin(), common.end());
+    // The tasks read the points' configs under the submitting command's input size cap.
+    const std::string input_cap = max_input_mib() == kDefaultMaxInputMiB
+                                      ? std::string()
+                                      : fmt::format(" --max-input-mb {}", max_input_mib());
     const std::string run_script = fmt::format(
         "#!/bin/bash\n"
         "# ramppi study {study}: {todo} of its {total} points, fixed in {dir}/manifest.toml.\n"
@@ -203,14 +218,17 @@ class SlurmExecutor final : public Executor {
         "{sbatch}"
         "set -euo pipefail\n"
         "points=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" {tasks})\n"
-        "exec {ramppi} study --run-point {dirq} $points\n",
+        "exec {ramppi} study{cap} --run-point {dirq} $points\n",
         fmt::arg("study", f.study_file), fmt::arg("todo", pr.todo.size()),
         fmt::arg("total", f.points.size()), fmt::arg("dir", dir.string()),
-        fmt::arg("sbatch", sbatch_lines(array_args)), fmt::arg("tasks", shell_quote((sub / "tasks.txt").string())),
-        fmt::arg("ramppi", shell_quote(ramppi)), fmt::arg("dirq", shell_quote(dir.string())));
-    std::vector<std::string> collect_args{"--job-name=" + name + "-collect", "--chdir=" + dir.string(),
-                                          "--output=" + (sub / "collect.out").string(), "--ntasks=1",
-                                          "--cpus-per-task=1"};
+        fmt::arg("sbatch", sbatch_lines(array_args)),
+        fmt::arg("tasks", shell_quote((sub / "tasks.txt").string())),
+        fmt::arg("ramppi", shell_quote(ramppi)), fmt::arg("dirq", shell_quote(dir.string())),
+        fmt::arg("cap", input_cap));
+    std::vector<std::string> collect_args{"--job-name=" + name + "-collect",
+                                          "--chdir=" + dir.string(),
+                                          "--output=" + (sub / "collect.out").string(),
+                                          "--ntasks=1", "--cpus-per-task=1"};
     collect_args.insert(collect_args.end(), common.begin(), common.end());
     const std::string collect_script = fmt::format(
         "#!/bin/bash\n"
@@ -218,16 +236,19 @@ class SlurmExecutor final : public Executor {
         "# when the array job of this submission has ended (afterany), gathers the finished points\n"
         "# into results.csv, aggregate.csv and the plots, as a local study does.\n"
         "{sbatch}"
-        "exec {ramppi} study --collect {dirq}\n",
+        "exec {ramppi} study{cap} --collect {dirq}\n",
         fmt::arg("study", f.study_file), fmt::arg("sbatch", sbatch_lines(collect_args)),
-        fmt::arg("ramppi", shell_quote(ramppi)), fmt::arg("dirq", shell_quote(dir.string())));
-    const std::string submit_run = "sbatch --parsable " + shell_quote((sub / "run.sbatch").string());
+        fmt::arg("ramppi", shell_quote(ramppi)), fmt::arg("dirq", shell_quote(dir.string())),
+        fmt::arg("cap", input_cap));
+    const std::string submit_run = "sbatch --parsable " +
+                                   shell_quote((sub / "run.sbatch").string());
     auto submit_collect = [&](const std::string& job) {
       return fmt::format("sbatch --parsable --dependency=afterany:{} {}", job,
                          shell_quote((sub / "collect.sbatch").string()));
     };
     if (o.dry_run) {
-      fmt::print("--- {} (--dry-run: not written, not submitted)\n{}", (sub / "run.sbatch").string(), run_script);
+      fmt::print("--- {} (--dry-run: not written, not submitted)\n{}",
+                 (sub / "run.sbatch").string(), run_script);
       fmt::print("--- {}\n{}", (sub / "collect.sbatch").string(), collect_script);
       fmt::print("--- {}\n{}", (sub / "tasks.txt").string(), task_lines);
       fmt::print("--- would run\n{}\n{}\n", submit_run, submit_collect("<array job>"));
@@ -235,8 +256,9 @@ class SlurmExecutor final : public Executor {
     }
 
     if (!have_command("sbatch"))
-      throw std::runtime_error("--executor slurm: sbatch is not on the PATH (run this where Slurm's "
-                               "commands are, e.g. a login node; --dry-run prints the scripts)");
+      throw std::runtime_error(
+          "--executor slurm: sbatch is not on the PATH (run this where Slurm's "
+          "commands are, e.g. a login node; --dry-run prints the scripts)");
     fs::create_directories(sub);
     write_text(sub / "tasks.txt", task_lines);
     write_text(sub / "run.sbatch", run_script);
@@ -244,7 +266,8 @@ class SlurmExecutor final : public Executor {
     auto job_of = [&](const std::string& cmd) {
       const Captured c = capture(cmd + " 2>&1");
       std::string id = c.out.substr(0, c.out.find_first_of(";\n"));
-      const bool ok = c.code == 0 && !id.empty() && id.find_first_not_of("0123456789") == std::string::npos;
+      const bool ok = c.code == 0 && !id.empty() &&
+                      id.find_first_not_of("0123456789") == std::string::npos;
       if (!ok) {
         fs::remove_all(sub);
         throw std::runtime_error(fmt::format("{} failed (exit {}): {}", cmd, c.code, c.out));
@@ -255,12 +278,13 @@ class SlurmExecutor final : public Executor {
     write_text(sub / "jobs.txt", fmt::format("array {}\n", array_job));
     const std::string collect_job = job_of(submit_collect(array_job));
     write_text(sub / "jobs.txt", fmt::format("array {}\ncollect {}\n", array_job, collect_job));
-    fmt::print("submitted {} point{} as array job {} ({} task{}{}); job {} collects them when it has "
-               "ended. `ramppi study --status {}` shows the points; {}/slurm/submit-{}/ holds the "
-               "scripts and the tasks' output\n",
-               pr.todo.size(), pr.todo.size() == 1 ? "" : "s", array_job, tasks, tasks == 1 ? "" : "s",
-               so.max_parallel > 0 ? fmt::format(", at most {} at once", so.max_parallel) : "", collect_job,
-               dir.string(), dir.string(), n);
+    fmt::print(
+        "submitted {} point{} as array job {} ({} task{}{}); job {} collects them when it has "
+        "ended. `ramppi study --status {}` shows the points; {}/slurm/submit-{}/ holds the "
+        "scripts and the tasks' output\n",
+        pr.todo.size(), pr.todo.size() == 1 ? "" : "s", array_job, tasks, tasks == 1 ? "" : "s",
+        so.max_parallel > 0 ? fmt::format(", at most {} at once", so.max_parallel) : "",
+        collect_job, dir.string(), dir.string(), n);
     return 0;
   }
 };
@@ -293,7 +317,8 @@ QueueStates queue_states(const std::vector<std::string>& jobs) {
   std::string list;
   for (const auto& j : jobs) list += (list.empty() ? "" : ",") + j;
   if (have_command("sacct")) {
-    const Captured c = capture("sacct -n -X -P -j " + shell_quote(list) + " -o JobID,State 2>/dev/null");
+    const Captured c = capture("sacct -n -X -P -j " + shell_quote(list) +
+                               " -o JobID,State 2>/dev/null");
     if (c.code == 0) {
       q.sacct = true;
       for (const auto& l : lines(c.out)) {
@@ -308,7 +333,8 @@ QueueStates queue_states(const std::vector<std::string>& jobs) {
     // This user's jobs (a job that has left the queue is not there: it has ended).
     const passwd* pw = getpwuid(getuid());
     const std::string user = pw && pw->pw_name ? pw->pw_name : "";
-    const Captured c = capture("squeue -h -r" + (user.empty() ? std::string() : " -u " + shell_quote(user)) +
+    const Captured c = capture("squeue -h -r" +
+                               (user.empty() ? std::string() : " -u " + shell_quote(user)) +
                                " -o '%i|%T' 2>/dev/null");
     if (c.code == 0) {
       q.squeue = true;
