@@ -6,9 +6,8 @@
 #include <sstream>
 
 #include "ramppi/config.hpp"
+#include "ramppi/config_reader.hpp"
 #include "ramppi/settings.hpp"
-#include "ramppi/config_reader.hpp"
-#include "ramppi/config_reader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,9 +17,9 @@ using detail::TableReader;
 
 namespace {
 
-const std::vector<std::string> kTopLevelKeys = {
-    "plugin_path", "controller", "dynamics",   "cost", "terminal_cost",
-    "risk_cost",   "disturbance", "world"};
+const std::vector<std::string> kTopLevelKeys = {"plugin_path", "controller",    "dynamics",
+                                                "cost",        "terminal_cost", "risk_cost",
+                                                "disturbance", "world"};
 
 // One [[cost]]-style entry: plugin name, weight, then the plugin's own keys.
 CostTerm read_cost(const toml::table& t, const std::string& file, const std::string& path,
@@ -65,7 +64,8 @@ void read_controller(TableReader& r, ControllerConfig& c) {
   if (const toml::table* rt = r.get_table("risk")) {
     TableReader rr(*rt, r.file(), "controller.risk");
     auto name = rr.get_string("plugin");
-    if (!name) rr.fail_here("[controller.risk] needs plugin = \"<risk plugin name>\" (e.g. \"cvar\")");
+    if (!name)
+      rr.fail_here("[controller.risk] needs plugin = \"<risk plugin name>\" (e.g. \"cvar\")");
     risk_settings().read(rr, c.risk, ctx);
     std::vector<std::string> skip = risk_settings().keys();
     skip.push_back("plugin");
@@ -121,30 +121,33 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
   c.world = std::make_shared<WorldData>();
   if (const toml::table* w = top.get_table("world")) {
     if (!extensions.read_world)
-      top.fail("world", "this program reads no [world] table: load the config with "
-                        "ramppi::load_world_config (the simulation library, ramppi/sim/world.hpp), "
-                        "or give the controller its world in C++ (ControllerConfig::world)");
+      top.fail("world",
+               "this program reads no [world] table: load the config with "
+               "ramppi::load_world_config (the simulation library, ramppi/sim/world.hpp), "
+               "or give the controller its world in C++ (ControllerConfig::world)");
     *c.world = extensions.read_world(*w, source, base_dir);
   }
 
   const toml::table* ct = top.get_table("controller");
-  if (!ct) top.fail_here("the config needs a [controller] table (samples, horizon, control_std, u_min, u_max, ...)");
+  if (!ct)
+    top.fail_here(
+        "the config needs a [controller] table (samples, horizon, control_std, u_min, u_max, ...)");
   TableReader cr(*ct, source, "controller");
   read_controller(cr, c);
   cr.finish();
 
   c.running = read_cost_list(top, "cost", *c.host, ctx);
   c.terminal = read_cost_list(top, "terminal_cost", *c.host, ctx);
-  if (top.has("risk_cost"))
-    c.risk_costs = read_cost_list(top, "risk_cost", *c.host, ctx);
+  if (top.has("risk_cost")) c.risk_costs = read_cost_list(top, "risk_cost", *c.host, ctx);
   else
     c.risk_costs = c.running;  // the paper: l = q
 
   if (const toml::table* dt = top.get_table("disturbance")) {
     c.disturbance = detail::read_disturbance(*dt, source, "disturbance", *c.host, ctx);
   } else if (c.risk.enabled) {
-    top.fail_here("a risk-aware controller ([controller.risk] with rollouts > 0) needs a "
-                  "[disturbance] table naming the noise plugin of the risk rollouts");
+    top.fail_here(
+        "a risk-aware controller ([controller.risk] with rollouts > 0) needs a "
+        "[disturbance] table naming the noise plugin of the risk rollouts");
   }
   if (c.risk.enabled && c.risk_costs.empty())
     top.fail_here("a risk-aware controller needs risk costs: [[cost]] entries or [[risk_cost]]");
@@ -156,14 +159,12 @@ ControllerConfig parse_controller_config(std::string_view text, const std::strin
 }
 
 ControllerConfig load_controller_config(const fs::path& file, const ConfigExtensions& extensions) {
-  std::ifstream in(file);
-  if (!in)
-    throw ConfigError(fmt::format("{}: cannot open the config file: check the path", file.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // A regular file within the input size cap (input_files.hpp), else a ConfigError saying what
+  // it is: /dev/zero is refused instead of read forever.
+  const std::string text = detail::read_input_file(file.string(), "config");
   fs::path base = file.parent_path();
   if (base.empty()) base = ".";
-  return parse_controller_config(ss.str(), file.string(), base, extensions);
+  return parse_controller_config(text, file.string(), base, extensions);
 }
 
 }  // namespace ramppi

@@ -231,6 +231,10 @@ def test_input_size_cap(tmp_path):
         assert ramppi.max_input_mib() == 1
     finally:
         ramppi.set_max_input_mib(16)
+    # Not a regular file: refused at once (before, Controller.from_file read /dev/zero forever).
+    with pytest.raises(ramppi.ConfigError) as e:
+        ramppi.Controller.from_file("/dev/zero")
+    assert "/dev/zero: is a character device, not a config file" in str(e.value)
 
 
 def test_override_error_names_the_override():

@@ -80,7 +80,7 @@ std::string track_error(const std::string& text) {
 const char* kStrayPoint = R"([track]
 half_width_m = 0.2
 spacing_m = 0.1
-cell_m = 0.5
+cell_m = 0.1
 centreline = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [-150.0, 150.0]]
 )";
 
@@ -98,8 +98,8 @@ TEST_CASE("integers past 32 bits are refused as the 64-bit values they are, not 
     CAPTURE(key);
     const std::string msg = error_of(config("", "", fmt::format("{} = 4294967297", key)));
     CAPTURE(msg);
-    CHECK(msg.find(fmt::format(":15:1: run.{} = 4294967297: must be in [", key)) !=
-          std::string::npos);
+    CHECK(msg.find(".toml:15:") != std::string::npos);
+    CHECK(msg.find(fmt::format(": run.{} = 4294967297: must be in [", key)) != std::string::npos);
   }
   const std::string threads = error_of(
       config("control_std = [1.0, 1.0]\nthreads = 4294967297", "", ""));
@@ -126,7 +126,8 @@ TEST_CASE("every float key of [run]: inf and 1e39 (inf as a float) are refused a
       CAPTURE(v);
       const std::string msg = error_of(config("", "", fmt::format("{} = {}", key, v)));
       CAPTURE(msg);
-      CHECK(msg.find(fmt::format(":15:1: run.{} = ", key)) != std::string::npos);
+      CHECK(msg.find(".toml:15:") != std::string::npos);
+      CHECK(msg.find(fmt::format(": run.{} = ", key)) != std::string::npos);
     }
   }
 }
@@ -136,19 +137,20 @@ TEST_CASE("controller.control_std and world.obstacles: inf and 1e39 are refused 
     CAPTURE(v);
     std::string msg = error_of(config(fmt::format("control_std = [1.0, {}]", v), "", ""));
     CAPTURE(msg);
-    CHECK(msg.find(":8:1: controller.control_std = ") != std::string::npos);
+    CHECK(msg.find(".toml:8:15: controller.control_std = ") != std::string::npos);
     msg = error_of(config("", fmt::format("obstacles = [[0.5, 0.5, {}]]", v), ""));
     CAPTURE(msg);
-    CHECK(msg.find(":10:1: world.obstacles = ") != std::string::npos);
+    CHECK(msg.find(".toml:10:13: world.obstacles = ") != std::string::npos);
     msg = error_of(config("", fmt::format("obstacles = [[{}, 0.5, 0.1]]", v), ""));
-    CHECK(msg.find(":10:1: world.obstacles = ") != std::string::npos);
+    CHECK(msg.find(".toml:10:13: world.obstacles = ") != std::string::npos);
   }
 }
 
 TEST_CASE("a duration whose plant steps overflow is refused, not run as 0 s with exit 0") {
   std::string msg = error_of(config("", "", "duration_s = 1e20"));
   CAPTURE(msg);
-  CHECK(msg.find(":15:1: run.duration_s = 1e+20: must be in") != std::string::npos);
+  CHECK(msg.find(".toml:15:14: run.duration_s = 1e+20: must be in (0, 10000000]") !=
+        std::string::npos);
   // Within its own range (1e7 s), but 1e10 plant steps of 1 ms: the derived count is checked.
   msg = error_of(config("", "", "duration_s = 1e7", "dt_s = 0.001"));
   CAPTURE(msg);
@@ -170,17 +172,18 @@ TEST_CASE("a track whose grid would take too long to fill is an error, not minut
   CHECK(track_error(square) == "");
 }
 
-TEST_CASE("a track hundreds of metres wide: the segment index stays small and queries exact") {
-  // 400 m x 400 m at 5 cm buckets would be 6.4e7 buckets (256 MB); the index uses larger ones.
-  const ramppi::Track t = ramppi::make_track_from_centreline({0.f, 0.f, 400.f, 0.f, 400.f, 400.f,
-                                                              0.f, 400.f},
-                                                             {1.f}, 5.f, "square");
-  CHECK(t.index->centre.bnx * t.index->centre.bny <= 2 * ramppi::detail::Poly::kMaxBuckets);
-  // Exact distance to the nearest side at a few points (closed form: min over the four sides).
+TEST_CASE("a track thousands of metres long: the segment index stays small and queries exact") {
+  // 2000 m x 40 m at 5 cm buckets would be 3.2e7 buckets (128 MB); the index uses larger ones.
+  const ramppi::Track t = ramppi::make_track_from_centreline({0.f, 0.f, 2000.f, 0.f, 2000.f, 40.f,
+                                                              0.f, 40.f},
+                                                             {1.f}, 10.f, "long");
+  const ramppi::detail::Poly& c = t.index->centre;
+  CHECK(static_cast<double>(c.bnx) * c.bny <= 1.1 * ramppi::detail::Poly::kMaxBuckets);
+  // Exact distance to the nearest side (closed form: the least of the four).
   for (const auto& [x, y] :
-       std::vector<std::pair<double, double>>{{200, 3}, {7, 250}, {399, 399}, {50, 60}}) {
-    const auto h = t.index->centre.nearest(x, y);
-    const double exact = std::min({y, x, 400 - x, 400 - y});
+       std::vector<std::pair<double, double>>{{200, 3}, {7, 25}, {1999, 39}, {50, 20}, {1000, 0}}) {
+    const auto h = c.nearest(x, y);
+    const double exact = std::min({y, x, 2000 - x, 40 - y});
     CAPTURE(x);
     CAPTURE(y);
     CHECK(std::sqrt(h.d2) == doctest::Approx(exact).epsilon(1e-9));
