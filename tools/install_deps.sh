@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # Installs what ramppi builds and runs with, from Debian's packages (run as root, or with sudo).
 # The CUDA toolkit is optional (found at /usr/local/cuda); without it the CPU backend builds.
+#
+#   tools/install_deps.sh [--slurm] [--fuzz]
+#
 # --slurm also installs Debian's Slurm (the parts of slurm-wlm that a one-node cluster uses:
 # slurmctld, slurmd, slurm-client) and munge, for the Slurm executor's test (tests/slurm).
+# --fuzz also installs clang-14 with its sanitizer and libFuzzer runtimes, for tools/fuzz.sh.
 set -euo pipefail
 pkgs=(cmake g++ make pkg-config clang-format libeigen3-dev libboost-dev libtomlplusplus-dev libfmt-dev
       doctest-dev librandom123-dev libcli11-dev python3 python3-matplotlib python3-numpy binutils
@@ -12,7 +16,8 @@ slurm=()
 for a in "$@"; do
   case "$a" in
     --slurm) slurm=(slurmctld slurmd slurm-client munge) ;;
-    *) echo "install_deps.sh: unknown option $a (--slurm)" >&2; exit 2 ;;
+    --fuzz) pkgs+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "install_deps.sh: unknown option $a (--slurm, --fuzz)" >&2; exit 2 ;;
   esac
 done
 missing=() missing_slurm=()
