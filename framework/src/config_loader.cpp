@@ -62,6 +62,11 @@ void read_controller(TableReader& r, ControllerConfig& c) {
     cuda_settings().read(cr, c.settings.cuda, ctx);
     cr.finish();
   }
+  if (const toml::table* t = r.get_table("cpu")) {
+    TableReader cr(*t, r.file(), "controller.cpu");
+    cpu_settings().read(cr, c.settings.cpu, ctx);
+    cr.finish();
+  }
   if (const toml::table* rt = r.get_table("risk")) {
     TableReader rr(*rt, r.file(), "controller.risk");
     auto name = rr.get_string("plugin");

@@ -154,8 +154,19 @@ const Settings<CudaSettings>& cuda_settings() {
   return table;
 }
 
+const Settings<CpuSettings>& cpu_settings() {
+  using C = CpuSettings;
+  static const Settings<C> table =
+      Settings<C>("controller.cpu", "how the CPU backend runs its loops")
+          .choice("kernels", &C::kernels, {"lanes", "scalar"},
+                  "lanes: the exploration noise's Philox blocks for many steps at once in SIMD "
+                  "lanes (AVX2 or SSE2, picked at load time); scalar: one stream at a time, the "
+                  "reference. Both give the same bits (docs/benchmarks.md)");
+  return table;
+}
+
 std::vector<const SettingsSchema*> framework_settings() {
-  return {&controller_settings(), &risk_settings(), &cuda_settings()};
+  return {&controller_settings(), &risk_settings(), &cuda_settings(), &cpu_settings()};
 }
 
 void finalize_settings(ControllerSettings& s, int nu) {
@@ -178,6 +189,7 @@ void check_controller_config(const ControllerConfig& c, const std::string& origi
   const ValidateContext ctx{c.state_dim(), c.control_dim()};
   controller_settings().require_valid(c.settings, ctx, origin);
   cuda_settings().require_valid(c.settings.cuda, ctx, origin);
+  cpu_settings().require_valid(c.settings.cpu, ctx, origin);
   if (c.settings.u_init.empty())
     throw ConfigError(fmt::format("{}: controller.u_init is empty: call finalize_settings()", origin));
   if (c.risk.enabled) {

@@ -15,6 +15,7 @@
 #include "ramppi/sdk/philox.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/sdk/risk_stage.hpp"
+#include "cpu_lanes.hpp"
 #include "thread_pool.hpp"
 
 namespace ramppi {
@@ -24,6 +25,7 @@ constexpr int kChunk = 16;
 
 struct Scratch {
   std::vector<float> x, xn;             // nominal: [kChunk][nx]
+  std::vector<float> z;                 // one sample's exploration normals: [K][nu]
   std::vector<float> rx, rxn, w;        // risk rollouts: [N][nx]
   std::vector<float> step_cost, L, peak, sorted;  // [N]
 };
@@ -52,6 +54,7 @@ class CpuBackend final : public Backend {
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) {
       s.x.resize(kChunk * nx_);
+      s.z.resize(static_cast<size_t>(K_) * nu_);
       s.xn.resize(kChunk * nx_);
       s.rx.resize(static_cast<size_t>(N_) * nx_);
       s.rxn.resize(static_cast<size_t>(N_) * nx_);
@@ -80,7 +83,7 @@ class CpuBackend final : public Backend {
     pool_.run(chunks, [&](int chunk, int worker) {
       const int m0 = chunk * kChunk, m1 = std::min(M_, m0 + kChunk);
       Scratch& s = scratch_[worker];
-      for (int m = m0; m < m1; ++m) sample_controls(m);
+      for (int m = m0; m < m1; ++m) sample_controls(m, s.z.data());
       rollout(m0, m1, s);
       for (int m = m0; m < m1; ++m) {
         rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
@@ -108,14 +111,22 @@ class CpuBackend final : public Backend {
  private:
   // Lines 4-9: eps^m_k = chol(Sigma) z, u = v + eps (first (1 - eta) M samples) or eps,
   // clamped to the control limits.
-  void sample_controls(int m) {
+  // zs: [K][nu] scratch for the standard normals (the same bits from either kernel).
+  void sample_controls(int m, float* zs) {
     const auto& s = c_.settings;
     float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
-    float z[kMaxControlDim], eps[kMaxControlDim] = {0};
+    float eps[kMaxControlDim] = {0};
     const bool integrated = s.exploration == Exploration::integrated;
+    if (s.cpu.kernels == CpuKernels::lanes) {
+      detail::stream_normals(s.seed, kRngExploration, iteration_, m, 0, K_, nu_, zs);
+    } else {
+      for (int k = 0; k < K_; ++k) {
+        RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
+        for (int j = 0; j < nu_; ++j) zs[k * nu_ + j] = rng.normal();
+      }
+    }
     for (int k = 0; k < K_; ++k) {
-      RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
-      for (int j = 0; j < nu_; ++j) z[j] = rng.normal();
+      const float* z = zs + k * nu_;
       for (int i = 0; i < nu_; ++i) {
         float e = 0;
         for (int j = 0; j <= i; ++j) e += chol_[i * nu_ + j] * z[j];

@@ -8,3 +8,5 @@ foreach(name nodescriptor badabi rollout_index multiplicative)
   add_dependencies(test_framework fixture_${name})
 endforeach()
 target_compile_definitions(test_framework PRIVATE RAMPPI_FIXTURE_DIR="${fixture_dir}")
+# test_cpu_lanes.cpp checks the CPU backend's lane helpers (framework/src/cpu_lanes.hpp) directly.
+target_include_directories(test_framework PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)

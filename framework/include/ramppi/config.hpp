@@ -5,6 +5,7 @@
 //   [controller]  samples (M), rollouts (N), horizon (K), dt_s, lambda, gamma, eta, seed,
 //                 control_std | control_cov, u_min, u_max, u_init, shift, backend, threads
 //   [controller.risk]  plugin, bound (C_u), penalty (A), variance_scale (B), <plugin keys>
+//   [controller.cuda], [controller.cpu]  how each backend compiles and runs its loops
 //   [dynamics]         plugin, <plugin keys>
 //   [[cost]]           plugin, weight, <plugin keys>     running cost q = sum weight * cost
 //   [[terminal_cost]]  plugin, weight, <plugin keys>     phi
@@ -49,6 +50,13 @@ struct CudaSettings {
   bool profile = false;                   // time each kernel with CUDA events
 };
 
+// [controller.cpu]: how the CPU backend runs. lanes: the framework's random streams drawn many at
+// a time in SIMD lanes (the same bits as scalar, the one-stream-at-a-time reference).
+enum class CpuKernels { lanes, scalar };
+struct CpuSettings {
+  CpuKernels kernels = CpuKernels::lanes;
+};
+
 // Algorithm 1's parameters.
 struct ControllerSettings {
   BackendKind backend = BackendKind::cpu;
@@ -64,6 +72,7 @@ struct ControllerSettings {
   bool shift = true;
   Exploration exploration = Exploration::white;
   CudaSettings cuda;
+  CpuSettings cpu;
   // Sigma_eps: control_std (diagonal, nu values) or control_cov (nu x nu row-major, symmetric
   // positive definite), exactly one; finalize_settings() fills control_cov from control_std.
   std::vector<double> control_std;
@@ -105,12 +114,13 @@ struct ControllerConfig {
   int control_dim() const { return dynamics.descriptor().dynamics->control_dim; }
 };
 
-// The declarations of [controller], [controller.risk] and [controller.cuda].
+// The declarations of [controller], [controller.risk], [controller.cuda] and [controller.cpu].
 template <class T>
 class Settings;
 const Settings<ControllerSettings>& controller_settings();
 const Settings<RiskSettings>& risk_settings();
 const Settings<CudaSettings>& cuda_settings();
+const Settings<CpuSettings>& cpu_settings();
 
 // Derived values a config may leave out: control_cov from control_std, u_init from the limits.
 void finalize_settings(ControllerSettings& s, int control_dim);

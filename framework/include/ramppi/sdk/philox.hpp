@@ -62,6 +62,14 @@ struct RngStream {
   int pos;
   int has_spare;
   float spare;
+#if !defined(RAMPPI_DEVICE_COMPILE)
+  // Host only: the stream's next n_ahead blocks, already computed for many streams at once
+  // (philox_lanes.hpp), word w of block b at ahead[(4 b + w) * ahead_stride]; taken before any
+  // block is computed here. The same bits either way.
+  const unsigned int* ahead = nullptr;
+  int ahead_stride = 0;
+  int n_ahead = 0;
+#endif
 
   RAMPPI_HD RngStream(unsigned long long seed, unsigned int purpose, unsigned int iteration,
                       unsigned int sample, unsigned int rollout, unsigned int step)
@@ -79,6 +87,16 @@ struct RngStream {
 
   RAMPPI_HD unsigned int next_u32() {
     if (pos == 4) {
+#if !defined(RAMPPI_DEVICE_COMPILE)
+      if (n_ahead > 0) {
+        buf.v[0] = ahead[0];
+        buf.v[1] = ahead[ahead_stride];
+        buf.v[2] = ahead[2 * ahead_stride];
+        buf.v[3] = ahead[3 * ahead_stride];
+        ahead += 4 * ahead_stride;
+        --n_ahead;
+      } else
+#endif
       buf = philox4x32_10(ctr, k0, k1);
       ctr.v[0] += 1u;
       pos = 0;
