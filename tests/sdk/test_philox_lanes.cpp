@@ -34,7 +34,7 @@ struct DrawMath {
   };
   static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
     for (int i = 0; i < dim; ++i) w[i] = rng.normal();
-    for (int i = 0; i < p.extra && dim > 0; ++i) w[i] += rng.uniform();
+    for (int i = 0; i < p.extra && dim > 0; ++i) w[i % dim] += rng.uniform();
   }
 };
 }  // namespace
