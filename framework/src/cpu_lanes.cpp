@@ -1,7 +1,6 @@
-// Philox blocks for many streams at once (philox_lanes.hpp), compiled twice, for AVX2 and for
-// baseline x86-64 (SSE2), and picked at load time (GCC's target_clones): the binary runs on any
-// x86-64. Only integer operations are vectorised, so both targets give the same bits; the
-// floating-point part (Box-Muller) is the scalar reference's, operation for operation.
+// Philox blocks for many streams at once (philox_lanes.hpp: AVX2 or SSE2, picked at load time;
+// integer operations only, so both give the same bits); the floating-point part (Box-Muller) is
+// the scalar reference's, operation for operation.
 #include "cpu_lanes.hpp"
 
 #include <math.h>
@@ -12,19 +11,9 @@
 #include "ramppi/sdk/philox.hpp"
 #include "ramppi/sdk/philox_lanes.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define RAMPPI_LANES_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define RAMPPI_LANES_CLONES
-#endif
-
 namespace ramppi::detail {
 
 namespace {
-
-RAMPPI_LANES_CLONES void philox_blocks(PhiloxLanes& L, int n, uint32_t k0, uint32_t k1) {
-  philox_lanes(L, n, k0, k1);
-}
 
 // RngStream::uniform() of one word.
 inline float uniform_of(uint32_t w) {
@@ -55,7 +44,7 @@ void stream_normals(unsigned long long seed, unsigned purpose, unsigned iteratio
           L.c[2][i] = sample;
           L.c[3][i] = iteration;
         }
-        philox_blocks(L, n, k0, k1);
+        philox_lanes_dispatch(L, n, k0, k1);
         for (int w = 0; w < 4; ++w) std::copy(L.out[w], L.out[w] + n, words[b * 4 + w]);
       }
       // Pairs whose two words lie in blocks b0, b0 + 1: pair p uses words 2p, 2p + 1.

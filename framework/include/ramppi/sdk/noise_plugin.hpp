@@ -36,7 +36,7 @@ void noise_sample(const void* params, int dim, int count, unsigned long long see
         L.c[2][i] = sample;
         L.c[3][i] = iteration;
       }
-      philox_lanes(L, n, k0, k1);
+      philox_lanes_dispatch(L, n, k0, k1);
       for (int v = 0; v < 4; ++v)
         for (int i = 0; i < n; ++i) words[4 * b + v][i] = L.out[v][i];
     }

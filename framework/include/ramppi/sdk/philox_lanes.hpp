@@ -67,6 +67,19 @@ inline void philox_lanes(PhiloxLanes& L, int n, uint32_t k0, uint32_t k1) {
   }
 }
 
+// philox_lanes compiled twice, for AVX2 and for baseline x86-64 (SSE2), one picked when the
+// library loads (GCC's target_clones; a template, so that every library that uses it may hold a
+// copy): the binary runs on any x86-64, and both give the same bits (integer operations only).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__CUDACC__)
+#define RAMPPI_LANES_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define RAMPPI_LANES_CLONES
+#endif
+template <int = 0>
+RAMPPI_LANES_CLONES void philox_lanes_dispatch(PhiloxLanes& L, int n, uint32_t k0, uint32_t k1) {
+  philox_lanes(L, n, k0, k1);
+}
+
 }  // namespace ramppi
 
 #endif
