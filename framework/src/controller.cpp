@@ -1,4 +1,5 @@
 #include "ramppi/controller.hpp"
+#include "ramppi/config_reader.hpp"
 #include "ramppi/pipeline_plan.hpp"
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@ namespace ramppi {
 
 Controller Controller::from_file(const std::filesystem::path& file,
                                  const ConfigExtensions& extensions) {
+  detail::check_input_file(file.string(), "config");  // a regular file within the size cap
   return Controller(load_controller_config(file, extensions));
 }
 
@@ -42,8 +44,11 @@ std::vector<float> Controller::compute(std::span<const float> x) {
       throw std::invalid_argument(
           fmt::format("Controller::compute: state component {} is {}: pass a finite state", i, x[i]));
   std::vector<float> u(control_dim());
-  backend_->iterate(x, iteration_++, u);
   diag_fresh_ = false;
+  // A plugin that fails throws PluginError out of iterate(); V and the iteration number stay
+  // as they were (the CPU backend updates V only after every sample is done).
+  backend_->iterate(x, iteration_, u);
+  ++iteration_;
   return u;
 }
 

@@ -4,6 +4,8 @@
 
 #include <ramppi/plugin.hpp>
 
+// The device code keeps the layout of docs/writing-plugins.md.
+// clang-format off
 RAMPPI_DEVICE_CODE(GaussianNoise,
 struct GaussianNoise {
   struct Params {
@@ -21,11 +23,12 @@ struct GaussianNoise {
         v = 0.f;
         for (int j = 0; j <= i; ++j) v += p.chol[i * dim + j] * z[j];
       }
-      w[i] = (p.n_std == 1 ? p.std[0] : p.std[i]) * v;
+      w[i] = ramppi::per_component(p.std, p.n_std, i) * v;
     }
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(GaussianNoise,
   RAMPPI_PARAM_LIST(std, n_std, 0, "state units", "standard deviation per state component: "
@@ -37,28 +40,26 @@ RAMPPI_PARAMS(GaussianNoise,
 RAMPPI_VALIDATE(GaussianNoise, p, ctx) {
   thread_local char msg[200];
   const int d = ctx.state_dim;
-  if (p.n_std != 1 && (d <= 0 || p.n_std != d)) {
-    std::snprintf(msg, sizeof msg, "std has %d entries: give 1 (all components) or state_dim = %d",
-             p.n_std, d);
-    return msg;
-  }
+  if (const char* e = ramppi::check_per_component_count("std", p.n_std, d)) return e;
   if (p.n_chol == 0) return nullptr;
   if (d <= 0 || p.n_chol != d * d) {
     std::snprintf(msg, sizeof msg, "chol has %d entries: must be state_dim^2 = %d (row-major)",
-             p.n_chol, d * d);
+                  p.n_chol, d * d);
     return msg;
   }
   for (int i = 0; i < d; ++i) {
     if (!(p.chol[i * d + i] >= 0.f)) {
-      std::snprintf(msg, sizeof msg, "chol[%d][%d] = %g: the diagonal of a Cholesky factor must be "
-               ">= 0", i, i, p.chol[i * d + i]);
+      std::snprintf(msg, sizeof msg,
+                    "chol[%d][%d] = %g: the diagonal of a Cholesky factor must be >= 0", i, i,
+                    p.chol[i * d + i]);
       return msg;
     }
     for (int j = i + 1; j < d; ++j)
       if (p.chol[i * d + j] != 0.f) {
-        std::snprintf(msg, sizeof msg, "chol[%d][%d] = %g: chol must be lower-triangular (entries "
-                 "above the diagonal 0); give the factor C, not the covariance", i, j,
-                 p.chol[i * d + j]);
+        std::snprintf(msg, sizeof msg,
+                      "chol[%d][%d] = %g: chol must be lower-triangular (entries "
+                      "above the diagonal 0); give the factor C, not the covariance",
+                      i, j, p.chol[i * d + j]);
         return msg;
       }
   }

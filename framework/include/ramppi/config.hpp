@@ -48,6 +48,7 @@ struct CudaSettings {
   int max_registers = 0;                  // --maxrregcount; 0 = the compiler's choice
   std::string extra_flags;                // more NVRTC options, space-separated
   bool profile = false;                   // time each kernel with CUDA events
+  int device = 0;                         // the CUDA device (index among the visible ones)
 };
 
 // [controller.cpu]: how the CPU backend runs. lanes: the framework's random streams drawn many at
@@ -136,6 +137,9 @@ struct ConfigExtensions {
                           const std::filesystem::path& base_dir)>
       read_world;
   std::vector<std::string> other_tables;
+  // Where the config's plugin host looks for plugin files, after the config's plugin_path;
+  // empty: default_plugin_search_path() (the Python package passes its own plugin folder).
+  std::vector<std::filesystem::path> plugin_search_path;
 };
 
 // Reads and validates a whole config file; throws ConfigError or PluginError with a message

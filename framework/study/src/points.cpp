@@ -33,18 +33,25 @@ std::string resume_identity(const std::string& config_text) {
 }
 
 std::vector<Point> make_points(const Study& st) {
-  toml::table base = detail::parse_toml_file(st.base.string());
+  toml::table base = detail::parse_toml(detail::read_input_file(st.base.string(), "config"), st.base.string());
   absolutize(base, fs::absolute(st.base).parent_path());
   const int hw = std::max(1u, std::thread::hardware_concurrency());
   const int workers = st.workers > 0 ? st.workers : hw;
+  const int threads = st.threads > 0 ? st.threads : std::max(1, hw / workers);
   std::vector<Point> points;
   std::set<std::string> seen;
   std::vector<size_t> idx(st.axes.size(), 0);
   const std::string where = st.file.string();
+  // Where an override was written: its line and column in the study file, else --set.
+  auto where_of = [&](const Override& o) {
+    const toml::source_region& r = o.source;
+    if (r.path && r.begin.line > 0) return detail::where(*r.path, r);
+    return fmt::format("--set {}", o.path);
+  };
   while (true) {
     for (long long seed : st.seeds) {
       toml::table doc = base;
-      set_path(doc, "controller.threads", toml::value<int64_t>(std::max(1, hw / workers)), where);
+      set_path(doc, "controller.threads", toml::value<int64_t>(threads), where);
       // The study's laps first: [set], the axes and --set may still override run.*.
       if (st.laps > 0) {
         set_path(doc, "run.laps", toml::value<int64_t>(st.laps), where);
@@ -52,13 +59,13 @@ std::vector<Point> make_points(const Study& st) {
         set_path(doc, "run.duration_s", toml::value<double>((st.laps + warm) * st.max_lap_s), where);
       }
       for (const auto& o : st.sets)
-        if (o.path != "risk") set_path(doc, o.path, o.value(), where);
+        if (o.path != "risk") set_path(doc, o.path, o.value(), where_of(o));
       // The risk flag first: MPPI points skip the axes under controller.risk.
       bool risk = true;
       auto apply_risk = [&](const Override& o) {
         if (o.path != "risk") return false;
         auto b = o.value().as_boolean();
-        if (!b) throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where, node_label(o.value())));
+        if (!b) throw ConfigError(fmt::format("{}: risk = {}: must be true or false", where_of(o), node_label(o.value())));
         risk = b->get();
         return true;
       };
@@ -77,7 +84,7 @@ std::vector<Point> make_points(const Study& st) {
         }
         p.labels.push_back(lv.label);
         for (const auto& o : lv.overrides)
-          if (o.path != "risk" && (risk || !touches_risk(o))) set_path(doc, o.path, o.value(), where);
+          if (o.path != "risk" && (risk || !touches_risk(o))) set_path(doc, o.path, o.value(), where_of(o));
       }
       for (const auto& k : st.seed_keys) set_path(doc, k, toml::value<int64_t>(seed), where);
       absolutize(doc, st.dir);
@@ -105,6 +112,7 @@ std::vector<Point> make_points(const Study& st) {
       id += fmt::format("{}seed-{}", id.empty() ? "" : "_", seed);
       if (!seen.insert(id).second) continue;  // an MPPI point shared by several risk settings
       p.id = id;
+      if (auto* b = get_path(doc, "controller.backend"); b && b->as_string()) p.cuda = b->as_string()->get() == "cuda";
       std::ostringstream os;
       os << "# ramppi study point " << id << " (from " << fs::absolute(st.file).string() << ")\n"
          << doc << "\n";

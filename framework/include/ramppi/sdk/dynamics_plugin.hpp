@@ -12,6 +12,7 @@
 //                                        float* x_next);
 // Register with RAMPPI_DYNAMICS_PLUGIN(Math, "name", "state names", "control names", "doc").
 #pragma once
+#include "integrators.hpp"
 #include "params.hpp"
 
 namespace ramppi {
@@ -30,27 +31,30 @@ RAMPPI_HD inline void disturbed_step(const typename M::Params& p, const float* x
   if constexpr (has_custom_disturbed_step<M>::value) {
     M::disturbed_step(p, x, u, w, g, dt, x_next);
   } else {
-    M::step(p, x, u, dt, x_next);
-    for (int i = 0; i < M::kStateDim; ++i) x_next[i] += g[i] * w[i];
+    additive_disturbed_step<M>(p, x, u, w, g, dt, x_next);
   }
 }
 
 namespace detail {
 template <class M>
-void dynamics_step_batch(const void* params, int count, const float* x, const float* u,
-                         int u_stride, float dt, float* x_next) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  for (int i = 0; i < count; ++i)
-    M::step(p, x + i * M::kStateDim, u + i * u_stride, dt, x_next + i * M::kStateDim);
+PluginStatus dynamics_step_batch(const void* params, int count, const float* x, const float* u,
+                                 int u_stride, float dt, float* x_next) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    for (int i = 0; i < count; ++i)
+      M::step(p, x + i * M::kStateDim, u + i * u_stride, dt, x_next + i * M::kStateDim);
+  });
 }
 template <class M>
-void dynamics_disturbed_batch(const void* params, int count, const float* x, const float* u,
-                              int u_stride, const float* w, const float* g, float dt,
-                              float* x_next) {
-  const auto& p = *static_cast<const typename M::Params*>(params);
-  for (int i = 0; i < count; ++i)
-    disturbed_step<M>(p, x + i * M::kStateDim, u + i * u_stride, w + i * M::kStateDim, g, dt,
-                      x_next + i * M::kStateDim);
+PluginStatus dynamics_disturbed_batch(const void* params, int count, const float* x,
+                                      const float* u, int u_stride, const float* w,
+                                      const float* g, float dt, float* x_next) noexcept {
+  return guarded([&] {
+    const auto& p = *static_cast<const typename M::Params*>(params);
+    for (int i = 0; i < count; ++i)
+      disturbed_step<M>(p, x + i * M::kStateDim, u + i * u_stride, w + i * M::kStateDim, g, dt,
+                        x_next + i * M::kStateDim);
+  });
 }
 }  // namespace detail
 
