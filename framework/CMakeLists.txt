@@ -10,7 +10,22 @@ target_compile_features(ramppi_sdk INTERFACE cxx_std_17)
 # ramppi::framework — what an application that embeds a controller links: config, plugin host,
 # controller, CPU backend (and the CUDA backend's loader). Links no plugin, no simulation.
 file(GLOB framework_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(ramppi_framework SHARED ${framework_sources})
+# The headers the CPU backend's fused lane kernels are generated from, embedded as text.
+set(fused_header_list)
+set(fused_header_deps)
+foreach(h include/ramppi/sdk/hd.hpp include/ramppi/sdk/world.hpp include/ramppi/sdk/integrators.hpp
+          src/lane_types.hpp src/cpu_fused_abi.hpp)
+  get_filename_component(n ${h} NAME)
+  list(APPEND fused_header_list "${n}=${CMAKE_CURRENT_SOURCE_DIR}/${h}")
+  list(APPEND fused_header_deps ${CMAKE_CURRENT_SOURCE_DIR}/${h})
+endforeach()
+string(REPLACE ";" "|" fused_headers_arg "${fused_header_list}")
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/cpu_fused_headers.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cpu_fused_headers.cpp
+          "-DHEADERS=${fused_headers_arg}" -P ${CMAKE_CURRENT_SOURCE_DIR}/src/embed_fused_headers.cmake
+  DEPENDS ${fused_header_deps} ${CMAKE_CURRENT_SOURCE_DIR}/src/embed_fused_headers.cmake
+  VERBATIM)
+add_library(ramppi_framework SHARED ${framework_sources} ${CMAKE_CURRENT_BINARY_DIR}/cpu_fused_headers.cpp)
 add_library(ramppi::framework ALIAS ramppi_framework)
 set_target_properties(ramppi_framework PROPERTIES EXPORT_NAME framework OUTPUT_NAME ramppi
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

@@ -6,17 +6,29 @@
 // Every random number comes from Philox keyed by (seed, purpose, iteration, m, n, k), and
 // every reduction over samples runs serially in sample order, so results are bit-identical
 // for any thread count.
+//
+// With [controller.cpu] kernels = "fused", the dynamics and the costs of 8 rollouts run at once
+// in SIMD lanes, in one generated function per stage (cpu_fused_source.cpp, compiled at run time
+// and cached, cpu_fused_jit.cpp): the nominal rollouts of 8 samples, the disturbed rollouts of
+// one sample 8 at a time. Lanes are fixed groups of sample (or rollout) indices, so results do
+// not depend on the thread count either. A config whose plugins cannot be fused runs the
+// per-call path, with one warning saying why.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "cpu_fused_jit.hpp"
+#include "cpu_fused_source.hpp"
+#include "cpu_lanes.hpp"
 #include "ramppi/controller.hpp"
 #include "ramppi/pipeline_plan.hpp"
 #include "ramppi/plugin_host.hpp"
 #include "ramppi/sdk/philox.hpp"
 #include "ramppi/sdk/risk_samples.hpp"
 #include "ramppi/sdk/risk_stage.hpp"
-#include "cpu_lanes.hpp"
 #include "thread_pool.hpp"
 
 namespace ramppi {
@@ -25,10 +37,11 @@ namespace {
 constexpr int kChunk = 16;
 
 struct Scratch {
-  std::vector<float> x, xn;             // nominal: [kChunk][nx]
-  std::vector<float> z;                 // one sample's exploration normals: [K][nu]
-  std::vector<float> rx, rxn, w;        // risk rollouts: [N][nx]
+  std::vector<float> x, xn;                       // nominal: [kChunk][nx]
+  std::vector<float> z;                           // one sample's exploration normals: [K][nu]
+  std::vector<float> rx, rxn, w;                  // risk rollouts: [N][nx]
   std::vector<float> step_cost, L, peak, sorted;  // [N]
+  std::vector<float> wk;                          // fused: the disturbances of all steps [K][N][nx]
 };
 
 class CpuBackend final : public Backend {
@@ -66,9 +79,27 @@ class CpuBackend final : public Backend {
       s.sorted.resize(N_);
     }
     world_ = c.world ? c.world->view() : World{};
+    if (c.settings.cpu.kernels == CpuKernels::fused) load_fused();
+    if (fused_.nominal)
+      for (auto& s : scratch_) s.wk.resize(static_cast<size_t>(K_) * N_ * nx_);
   }
 
   std::string name() const override { return "cpu"; }
+
+  std::string info() const override {
+    const char* k[] = {"lanes", "scalar", "fused"};
+    std::string s = fmt::format("cpu, kernels {}, {} threads",
+                                k[static_cast<int>(c_.settings.cpu.kernels)], pool_.size());
+    if (c_.settings.cpu.kernels == CpuKernels::fused)
+      s += fused_.nominal
+               ? fmt::format(" (lane kernels {}: {})",
+                             fused_.from_cache
+                                 ? "from the cache"
+                                 : fmt::format("compiled in {:.0f} ms", fused_.compile_ms),
+                             fused_.file)
+               : " (not fused: the per-call lanes path)";
+    return s;
+  }
 
   void reset(std::span<const float> v) override { std::copy(v.begin(), v.end(), V_.begin()); }
   std::vector<float> mean_sequence() const override { return V_; }
@@ -88,9 +119,8 @@ class CpuBackend final : public Backend {
       rollout(m0, m1, s);
       for (int m = m0; m < m1; ++m) {
         rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
-        St_[m] = finite_or_inf(N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound,
-                                                        c_.risk.penalty)
-                                      : S_[m]);
+        St_[m] = finite_or_inf(
+            N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound, c_.risk.penalty) : S_[m]);
       }
     });
     update(u0);
@@ -124,7 +154,7 @@ class CpuBackend final : public Backend {
     float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
     float eps[kMaxControlDim] = {0};
     const bool integrated = s.exploration == Exploration::integrated;
-    if (s.cpu.kernels == CpuKernels::lanes) {
+    if (s.cpu.kernels != CpuKernels::scalar) {
       detail::stream_normals(s.seed, kRngExploration, iteration_, m, 0, K_, nu_, zs);
     } else {
       for (int k = 0; k < K_; ++k) {
@@ -148,6 +178,26 @@ class CpuBackend final : public Backend {
   void rollout(int m0, int m1, Scratch& s) {
     const int n = m1 - m0;
     const int ustride = K_ * nu_;
+    if (fused_.nominal) {
+      FusedNominalArgs a{fused_params_.data(),
+                         &ctx_,
+                         0,
+                         nullptr,
+                         ustride,
+                         V_.data(),
+                         sigma_inv_.data(),
+                         c_.settings.gamma,
+                         K_,
+                         c_.settings.dt_s,
+                         nullptr};
+      for (int g = m0; g < m1; g += kFusedLanes) {
+        a.n = std::min(kFusedLanes, m1 - g);
+        a.U = U_.data() + static_cast<size_t>(g) * ustride;
+        a.S = S_.data() + g;
+        fused_.nominal(&a);
+      }
+      return;
+    }
     const auto& dyn = *c_.dynamics.descriptor().dynamics;
     for (int i = 0; i < n; ++i) std::copy(ctx_.x0, ctx_.x0 + nx_, s.x.data() + i * nx_);
     float* cost = s.step_cost.data();
@@ -156,9 +206,8 @@ class CpuBackend final : public Backend {
     for (int k = 0; k < K_; ++k) {
       const float* u = U_.data() + static_cast<size_t>(m0) * ustride + k * nu_;
       for (const CostTerm& t : c_.running)
-        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n,
-                                                            s.x.data(), u, ustride, k, t.weight,
-                                                            cost),
+        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(),
+                                                            u, ustride, k, t.weight, cost),
                      t.plugin, "accumulate (running cost)");
       if (gamma != 0.f) {
         const float* v = V_.data() + k * nu_;
@@ -187,6 +236,39 @@ class CpuBackend final : public Backend {
   float risk_of(int m, Scratch& s) {
     const int N = N_;
     const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    const auto& noise = *c_.disturbance.noise.descriptor().noise;
+    if (fused_.risk) {
+      const int stride = N * nx_;
+      for (int k = 0; k < K_; ++k)
+        check_status(noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed,
+                                  kRngDisturbance, iteration_, m, 0, k, s.wk.data() + k * stride),
+                     c_.disturbance.noise, "sample");
+      FusedRiskArgs a{fused_params_.data(),
+                      &ctx_,
+                      0,
+                      U,
+                      nullptr,
+                      stride,
+                      c_.disturbance.scale.data(),
+                      K_,
+                      c_.settings.dt_s,
+                      nullptr,
+                      nullptr};
+      for (int g = 0; g < N; g += kFusedLanes) {
+        a.n = std::min(kFusedLanes, N - g);
+        a.w = s.wk.data() + g * nx_;
+        a.L = s.L.data() + g;
+        a.peak = s.peak.data() + g;
+        fused_.risk(&a);
+      }
+    } else {
+      risk_rollouts_per_call(m, U, s);
+    }
+    return risk_from_losses(s);
+  }
+
+  void risk_rollouts_per_call(int m, const float* U, Scratch& s) {
+    const int N = N_;
     const auto& dyn = *c_.dynamics.descriptor().dynamics;
     const auto& noise = *c_.disturbance.noise.descriptor().noise;
     for (int n = 0; n < N; ++n) std::copy(ctx_.x0, ctx_.x0 + nx_, s.rx.data() + n * nx_);
@@ -208,11 +290,15 @@ class CpuBackend final : public Backend {
                                 kRngDisturbance, iteration_, m, 0, k, s.w.data()),
                    c_.disturbance.noise, "sample");
       check_status(dyn.disturbed_step(c_.dynamics.params(), N, s.rx.data(), u, 0, s.w.data(),
-                                      c_.disturbance.scale.data(), c_.settings.dt_s,
-                                      s.rxn.data()),
+                                      c_.disturbance.scale.data(), c_.settings.dt_s, s.rxn.data()),
                    c_.dynamics, "disturbed_step");
       std::swap(s.rx, s.rxn);
     }
+  }
+
+  // Lines 18-21: variance scaling with B, then the risk plugin's rho_m.
+  float risk_from_losses(Scratch& s) {
+    const int N = N_;
     double sum = 0;
     for (int n = 0; n < N; ++n) sum += s.L[n];
     const float mean = static_cast<float>(sum / N);
@@ -262,6 +348,28 @@ class CpuBackend final : public Backend {
     }
   }
 
+  // kernels = "fused": generate and compile (or find in the cache) the lane kernels; when the
+  // config cannot be fused, say why once and keep the per-call path.
+  void load_fused() {
+    const detail::FusedCpuSource src = detail::generate_fused_cpu_source(c_);
+    std::string why = src.why_not;
+    if (why.empty()) {
+      detail::FusedCompileResult r = detail::compile_fused_kernels(src.source,
+                                                                   c_.settings.cpu.compiler,
+                                                                   c_.settings.cpu.extra_flags);
+      if (r.error.empty()) {
+        fused_ = std::move(r.kernels);
+        fused_params_ = src.params;
+        return;
+      }
+      why = r.error;
+    }
+    std::fprintf(stderr,
+                 "ramppi: %s: controller.cpu.kernels = \"fused\": %s; the CPU backend runs the "
+                 "per-call lane kernels instead\n",
+                 c_.source.string().c_str(), why.c_str());
+  }
+
   const ControllerConfig& c_;
   int M_, N_, K_, nx_, nu_;
   int with_mean_ = 0;
@@ -269,6 +377,8 @@ class CpuBackend final : public Backend {
   std::vector<float> chol_, sigma_inv_;
   std::vector<float> V_, Vplus_, U_, S_, rho_, St_, w_;
   std::vector<Scratch> scratch_;
+  detail::FusedKernels fused_;
+  std::vector<const void*> fused_params_;
   World world_{};
   CostContext ctx_{};
   unsigned iteration_ = 0;

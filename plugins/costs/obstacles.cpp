@@ -16,17 +16,14 @@ struct ObstacleIndicatorCost {
   RAMPPI_HD static float cost(const Params& p, const ramppi::CostContext& ctx, const float* x,
                               const float*, int) {
     const float px = x[p.x_index], py = x[p.y_index];
-    const float* o = ctx.world.obstacles;
+    const auto* o = ctx.world.obstacles;  // auto: plain floats also in SIMD lanes
     float hits = 0.f;
     for (int i = 0; i < ctx.world.n_obstacles; ++i) {
       const float dx = px - ramppi::read_only(o + 3 * i), dy = py - ramppi::read_only(o + 3 * i + 1);
       const float r = ramppi::read_only(o + 3 * i + 2) + p.margin;
-      if (r > 0.f && dx * dx + dy * dy < r * r) {
-        if (p.combine == 0) return 1.f;
-        hits += 1.f;
-      }
+      hits += ramppi::choose(r > 0.f && dx * dx + dy * dy < r * r, 1.f, 0.f);
     }
-    return hits;
+    return p.combine == 0 ? fminf(hits, 1.f) : hits;  // any: 1 inside at least one
   }
 };
 )

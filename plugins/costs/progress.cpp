@@ -29,8 +29,9 @@ struct ProgressCost {
     const float s0 = ramppi::track_query(t, ctx.x0[p.x_index], ctx.x0[p.y_index]).s;
     const float s1 = ramppi::track_query(t, x[p.x_index], x[p.y_index]).s;
     float ds = ramppi::track_progress(t, s0, s1);
-    if (p.max_speed_mps > 0.f && fabsf(ds) > p.max_speed_mps * static_cast<float>(k) * ctx.dt)
-      ds = 0.f;  // farther than the car can drive in k steps: a jump through a wall
+    // farther than the car can drive in k steps: a jump through a wall
+    const float reach = p.max_speed_mps * static_cast<float>(k) * ctx.dt;
+    ds = ramppi::choose(p.max_speed_mps > 0.f && fabsf(ds) > reach, 0.f, ds);
     return p.c4 - p.c5 * ds;
   }
 };

@@ -14,7 +14,7 @@ struct SpeedCost {
   RAMPPI_HD static float cost(const Params& p, const ramppi::CostContext&, const float* x,
                               const float*, int) {
     const float dv = x[p.v_index] - p.v_ref;
-    return (p.below_only && dv > 0.f) ? 0.f : dv * dv;
+    return ramppi::choose(p.below_only && dv > 0.f, 0.f, dv * dv);
   }
 };
 )

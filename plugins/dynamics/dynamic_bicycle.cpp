@@ -56,19 +56,17 @@ struct DynamicBicycle {
     d[1] = vx * sp + vy * cp;
     d[2] = om;
     d[3] = p.motor_gain * (u[0] - vx / p.motor_speed_scale - p.motor_offset);
-    if (vx >= p.kinematic_speed) {
-      const float af = delta - atanf((om * p.lf + vy) / vx);
-      const float ar = atanf((om * p.lr - vy) / vx);
-      const float ffy = p.front_force_factor * tyre(p, af) * p.m * p.g * p.lr / len;
-      const float fry = p.rear_force_factor * tyre(p, ar) * p.m * p.g * p.lf / len;
-      d[4] = (fry + ffy * cd) / p.m - vx * om;
-      d[5] = (ffy * p.lf * cd - fry * p.lr) / p.iz;
-    } else {
-      const float c = cd >= 0.f ? fmaxf(cd, 1e-2f) : fminf(cd, -1e-2f);  // tan stays finite
-      const float om_kin = vx * (sd / c) / len;
-      d[4] = (om_kin * p.lr - vy) / tau;
-      d[5] = (om_kin - om) / tau;
-    }
+    // Both regimes are computed and one is chosen per rollout (the same values as an if/else,
+    // and the form that runs in SIMD lanes); the unused one may be inf or NaN.
+    const auto tyre_model = vx >= p.kinematic_speed;
+    const float af = delta - atanf((om * p.lf + vy) / vx);
+    const float ar = atanf((om * p.lr - vy) / vx);
+    const float ffy = p.front_force_factor * tyre(p, af) * p.m * p.g * p.lr / len;
+    const float fry = p.rear_force_factor * tyre(p, ar) * p.m * p.g * p.lf / len;
+    const float c = ramppi::choose(cd >= 0.f, fmaxf(cd, 1e-2f), fminf(cd, -1e-2f));  // tan finite
+    const float om_kin = vx * (sd / c) / len;
+    d[4] = ramppi::choose(tyre_model, (fry + ffy * cd) / p.m - vx * om, (om_kin * p.lr - vy) / tau);
+    d[5] = ramppi::choose(tyre_model, (ffy * p.lf * cd - fry * p.lr) / p.iz, (om_kin - om) / tau);
   }
   struct Deriv {
     const Params& p;

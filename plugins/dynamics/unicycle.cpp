@@ -29,7 +29,7 @@ struct Unicycle {
       return;
     }
     const float a = 0.5f * u[1] * dt;
-    const float sinc = fabsf(a) < 1e-3f ? 1.f - a * a / 6.f : sinf(a) / a;
+    const float sinc = ramppi::choose(fabsf(a) < 1e-3f, 1.f - a * a / 6.f, sinf(a) / a);
     const float chord = u[0] * dt * sinc;
     const float mid = x[2] + a;
     xn[0] = x[0] + chord * cosf(mid);

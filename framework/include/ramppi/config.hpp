@@ -41,7 +41,7 @@ enum class CudaRiskLayout { automatic, block, split };
 enum class CudaPresample { automatic, on, off };
 enum class CudaParams { baked, constant };
 struct CudaSettings {
-  bool fast_math = false;                 // --use_fast_math
+  bool fast_math = false;  // --use_fast_math
   CudaRiskLayout risk_layout = CudaRiskLayout::automatic;
   CudaPresample presample = CudaPresample::automatic;
   CudaParams params = CudaParams::baked;  // parameter values as literals, or in constant memory
@@ -52,19 +52,23 @@ struct CudaSettings {
 };
 
 // [controller.cpu]: how the CPU backend runs. lanes: the framework's random streams drawn many at
-// a time in SIMD lanes (the same bits as scalar, the one-stream-at-a-time reference).
-enum class CpuKernels { lanes, scalar };
+// a time in SIMD lanes (the same bits as scalar, the one-stream-at-a-time reference); fused: the
+// dynamics and costs of 8 rollouts at once in SIMD lanes, one generated and compiled function
+// (cpu_fused_source.cpp; results within tolerances of scalar, docs/benchmarks.md).
+enum class CpuKernels { lanes, scalar, fused };
 struct CpuSettings {
   CpuKernels kernels = CpuKernels::lanes;
+  std::string compiler = "g++";  // the run-time compiler of the fused kernels
+  std::string extra_flags;       // more flags for it, space-separated
 };
 
 // Algorithm 1's parameters.
 struct ControllerSettings {
   BackendKind backend = BackendKind::cpu;
-  int threads = 0;              // CPU worker threads; 0 = all hardware threads
-  int samples = 1024;           // M
-  int rollouts = 0;             // N; 0 = plain MPPI
-  int horizon = 30;             // K
+  int threads = 0;     // CPU worker threads; 0 = all hardware threads
+  int samples = 1024;  // M
+  int rollouts = 0;    // N; 0 = plain MPPI
+  int horizon = 30;    // K
   float dt_s = 0.02f;
   float lambda = 0.35f;
   float gamma = 0.0f;
@@ -84,10 +88,10 @@ struct ControllerSettings {
 
 // The risk stage (Algorithm 1 lines 16-21).
 struct RiskSettings {
-  bool enabled = false;       // a risk plugin is named and rollouts > 0
-  float bound = 0.5f;         // C_u
-  float penalty = 10.0f;      // A
-  float variance_scale = 1.f; // B
+  bool enabled = false;        // a risk plugin is named and rollouts > 0
+  float bound = 0.5f;          // C_u
+  float penalty = 10.0f;       // A
+  float variance_scale = 1.f;  // B
 };
 
 struct CostTerm {
@@ -96,8 +100,8 @@ struct CostTerm {
 };
 
 struct DisturbanceSettings {
-  PluginInstance noise;       // w_k
-  std::vector<float> scale;   // g, per state component (the authors: DT)
+  PluginInstance noise;      // w_k
+  std::vector<float> scale;  // g, per state component (the authors: DT)
 };
 
 struct ControllerConfig {
@@ -107,7 +111,7 @@ struct ControllerConfig {
   RiskSettings risk;
   PluginInstance dynamics;
   std::vector<CostTerm> running, terminal, risk_costs;
-  PluginInstance risk_metric;    // valid when risk.enabled
+  PluginInstance risk_metric;  // valid when risk.enabled
   DisturbanceSettings disturbance;
   std::shared_ptr<WorldData> world;
 

@@ -26,6 +26,16 @@ constexpr int kMaxControlDim = 8;
 
 RAMPPI_HD inline float clampf(float v, float lo, float hi) { return fminf(fmaxf(v, lo), hi); }
 
+// `c ? a : b`, written so that plugin math with a condition that varies between rollouts also
+// compiles in the CPU backend's SIMD lanes (where c is a lane mask and both sides are computed;
+// framework/src/lane_types.hpp). Scalar code gets exactly c ? a : b.
+RAMPPI_HD inline float choose(bool c, float a, float b) { return c ? a : b; }
+RAMPPI_HD inline int choose(bool c, int a, int b) { return c ? a : b; }
+// static_cast<int>(x) and back, and p[i]: the scalar forms of the lane operations the SDK's
+// templates (world.hpp's track_query) use.
+RAMPPI_HD inline int trunc_to_int(float x) { return static_cast<int>(x); }
+RAMPPI_HD inline float to_float(int i) { return static_cast<float>(i); }
+
 // A read of data that stays constant while a kernel runs (the track grid, obstacles): on the
 // device through the read-only data cache (a global, non-coherent load instead of a generic
 // one); a plain read on the host. -DRAMPPI_NO_LDG (controller.cuda.extra_flags) turns it off.
@@ -36,6 +46,7 @@ RAMPPI_HD inline float read_only(const float* p) {
   return *p;
 #endif
 }
+RAMPPI_HD inline float gather(const float* p, int i) { return read_only(p + i); }
 
 constexpr float kPi = 3.14159265358979323846f;
 
@@ -45,8 +56,8 @@ constexpr float kPi = 3.14159265358979323846f;
 // backend's run-time compiler. The text is stringified before macro expansion, so macros
 // such as RAMPPI_HD inside it reach NVRTC unexpanded and are defined there by the SDK
 // prelude. No preprocessor directives are allowed inside (they cannot be stringified).
-#define RAMPPI_DEVICE_CODE(Name, ...)            \
-  __VA_ARGS__                                    \
-  namespace ramppi_source {                      \
+#define RAMPPI_DEVICE_CODE(Name, ...)                         \
+  __VA_ARGS__                                                 \
+  namespace ramppi_source {                                   \
   inline const char* Name##_source() { return #__VA_ARGS__; } \
   }

@@ -15,68 +15,74 @@ namespace ramppi {
 struct TrackView {
   const float* grid;  // [ny][nx][3], row-major; nullptr when the world has no track
   int nx, ny;
-  float x0, y0;       // lower-left corner of the grid, m
-  float cell;         // cell size, m
-  float length;       // centreline length, m
+  float x0, y0;  // lower-left corner of the grid, m
+  float cell;    // cell size, m
+  float length;  // centreline length, m
 };
 
-// What the costs need at one position.
-struct TrackPoint {
-  float d;  // signed distance to the nearest boundary, positive inside the track, m
-  float e;  // signed lateral deviation from the centreline, m
-  float s;  // progress along the centreline, [0, length), m
+// What the costs need at one position (T = float; the CPU backend's SIMD lanes use LaneF).
+template <class T>
+struct TrackPointT {
+  T d;  // signed distance to the nearest boundary, positive inside the track, m
+  T e;  // signed lateral deviation from the centreline, m
+  T s;  // progress along the centreline, [0, length), m
 };
+using TrackPoint = TrackPointT<float>;
 
 // Bilinear interpolation on the grid; the progress seam at s = 0 / length is unwrapped
 // before interpolating. Outside the grid the query clamps to its edge and reports
-// the point as 1 m outside the track.
-RAMPPI_HD inline TrackPoint track_query(const TrackView& t, float x, float y) {
-  TrackPoint r;
+// the point as 1 m outside the track. Written with choose / trunc_to_int / gather (hd.hpp) so
+// that it also runs on lanes of positions; for T = float it is the plain scalar code.
+template <class T>
+RAMPPI_HD inline TrackPointT<T> track_query(const TrackView& t, T x, T y) {
+  TrackPointT<T> r;
   r.d = -1.f;
   r.e = 1.f;
   r.s = 0.f;
   if (t.grid == nullptr) return r;
-  const float gx = (x - t.x0) / t.cell - 0.5f;
-  const float gy = (y - t.y0) / t.cell - 0.5f;
-  const bool outside = !(gx >= 0.f && gy >= 0.f && gx <= t.nx - 1.f && gy <= t.ny - 1.f);
-  const float cx = clampf(gx, 0.f, t.nx - 1.001f);
-  const float cy = clampf(gy, 0.f, t.ny - 1.001f);
-  const int i = static_cast<int>(cx);
-  const int j = static_cast<int>(cy);
-  const float fx = cx - i;
-  const float fy = cy - j;
-  const float* c00 = t.grid + 3 * (j * t.nx + i);
-  const float* c10 = c00 + 3;
-  const float* c01 = c00 + 3 * t.nx;
-  const float* c11 = c01 + 3;
-  const float w00 = (1.f - fx) * (1.f - fy), w10 = fx * (1.f - fy);
-  const float w01 = (1.f - fx) * fy, w11 = fx * fy;
-  const float e = w00 * read_only(c00) + w10 * read_only(c10) + w01 * read_only(c01) +
-                  w11 * read_only(c11);
-  const float h = w00 * read_only(c00 + 2) + w10 * read_only(c10 + 2) + w01 * read_only(c01 + 2) +
-                  w11 * read_only(c11 + 2);
+  const T gx = (x - t.x0) / t.cell - 0.5f;
+  const T gy = (y - t.y0) / t.cell - 0.5f;
+  const auto outside = !(gx >= 0.f && gy >= 0.f && gx <= t.nx - 1.f && gy <= t.ny - 1.f);
+  const T cx = clampf(gx, 0.f, t.nx - 1.001f);
+  const T cy = clampf(gy, 0.f, t.ny - 1.001f);
+  const auto i = trunc_to_int(cx);
+  const auto j = trunc_to_int(cy);
+  const T fx = cx - to_float(i);
+  const T fy = cy - to_float(j);
+  const auto c00 = 3 * (j * t.nx + i);
+  const auto c10 = c00 + 3;
+  const auto c01 = c00 + 3 * t.nx;
+  const auto c11 = c01 + 3;
+  const T w00 = (1.f - fx) * (1.f - fy), w10 = fx * (1.f - fy);
+  const T w01 = (1.f - fx) * fy, w11 = fx * fy;
+  const float* g = t.grid;
+  const T e = w00 * gather(g, c00) + w10 * gather(g, c10) + w01 * gather(g, c01) +
+              w11 * gather(g, c11);
+  const T h = w00 * gather(g, c00 + 2) + w10 * gather(g, c10 + 2) + w01 * gather(g, c01 + 2) +
+              w11 * gather(g, c11 + 2);
   // Unwrap progress relative to the first corner so the seam does not smear.
-  const float s0 = read_only(c00 + 1);
+  const T s0 = gather(g, c00 + 1);
   const float half = 0.5f * t.length;
-  float ds10 = read_only(c10 + 1) - s0, ds01 = read_only(c01 + 1) - s0, ds11 = read_only(c11 + 1) - s0;
-  ds10 += (ds10 > half) ? -t.length : ((ds10 < -half) ? t.length : 0.f);
-  ds01 += (ds01 > half) ? -t.length : ((ds01 < -half) ? t.length : 0.f);
-  ds11 += (ds11 > half) ? -t.length : ((ds11 < -half) ? t.length : 0.f);
-  float s = s0 + w10 * ds10 + w01 * ds01 + w11 * ds11;
-  if (s < 0.f) s += t.length;
-  if (s >= t.length) s -= t.length;
+  T ds10 = gather(g, c10 + 1) - s0, ds01 = gather(g, c01 + 1) - s0, ds11 = gather(g, c11 + 1) - s0;
+  ds10 += choose(ds10 > half, -t.length, choose(ds10 < -half, t.length, 0.f));
+  ds01 += choose(ds01 > half, -t.length, choose(ds01 < -half, t.length, 0.f));
+  ds11 += choose(ds11 > half, -t.length, choose(ds11 < -half, t.length, 0.f));
+  T s = s0 + w10 * ds10 + w01 * ds01 + w11 * ds11;
+  s = choose(s < 0.f, s + t.length, s);
+  s = choose(s >= t.length, s - t.length, s);
   r.e = e;
   r.s = s;
-  r.d = outside ? -1.f : h - fabsf(e);
+  r.d = choose(outside, -1.f, h - fabsf(e));
   return r;
 }
 
 // Progress from s_from to s_to along a closed centreline, wrapped into [-length/2, length/2).
-RAMPPI_HD inline float track_progress(const TrackView& t, float s_from, float s_to) {
-  float ds = s_to - s_from;
+template <class T>
+RAMPPI_HD inline T track_progress(const TrackView& t, T s_from, T s_to) {
+  T ds = s_to - s_from;
   const float half = 0.5f * t.length;
-  if (ds >= half) ds -= t.length;
-  if (ds < -half) ds += t.length;
+  ds = choose(ds >= half, ds - t.length, ds);
+  ds = choose(ds < -half, ds + t.length, ds);
   return ds;
 }
 
@@ -92,7 +98,7 @@ struct CostContext {
   World world;
   float x0[kMaxStateDim];  // the measured state x(0) of this iteration
   int state_dim;
-  float dt;                // controller step DT, s
+  float dt;  // controller step DT, s
 };
 
 }  // namespace ramppi

@@ -1,0 +1,47 @@
+// The calls between the CPU backend and its fused lane kernels (cpu_fused_source.cpp generates
+// them, cpu_fused_jit.cpp compiles and loads them). Plain data: this header is also pasted into
+// the generated source. One call rolls out up to kLanes (8) rollouts, one per SIMD lane; lanes
+// past n repeat the last rollout and are not written back.
+#pragma once
+#include "ramppi/sdk/world.hpp"
+
+namespace ramppi {
+
+constexpr int kFusedLanes = 8;  // rollouts per call: lane_types.hpp's kLanes
+
+// Nominal rollouts of n samples (Algorithm 1, lines 10-13): S = phi(x_K) + sum_k q(x_k) +
+// gamma v_k' Sigma^-1 u_k, from x0 = ctx->x0.
+struct FusedNominalArgs {
+  const void* const* params;  // each fused plugin instance's Params, in the generator's order
+  const CostContext* ctx;
+  int n;           // rollouts in this call, 1..8
+  const float* U;  // sample 0's controls [K][nu]; sample i at U + i * u_stride
+  int u_stride;
+  const float* V;          // mean sequence [K][nu], for the gamma term
+  const float* sigma_inv;  // [nu][nu]
+  float gamma;
+  int K;
+  float dt;
+  float* S;  // out: [n]
+};
+
+// Disturbed rollouts of one sample under its controls U (lines 14-17): L = sum_k l(x~_k),
+// peak = max_k l(x~_k), with the disturbances w drawn beforehand by the noise plugin.
+struct FusedRiskArgs {
+  const void* const* params;
+  const CostContext* ctx;
+  int n;              // rollouts in this call, 1..8
+  const float* U;     // the sample's controls [K][nu]
+  const float* w;     // rollout 0's w at step 0 [nx]; rollout i, step k at
+  int w_step_stride;  //   w + k * w_step_stride + i * nx
+  const float* g;     // disturbance scale [nx]
+  int K;
+  float dt;
+  float* L;     // out: [n]
+  float* peak;  // out: [n]
+};
+
+using FusedNominalFn = void (*)(const FusedNominalArgs*);
+using FusedRiskFn = void (*)(const FusedRiskArgs*);
+
+}  // namespace ramppi

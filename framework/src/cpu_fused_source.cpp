@@ -1,0 +1,184 @@
+#include "cpu_fused_source.hpp"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <sstream>
+
+namespace ramppi::detail {
+
+namespace {
+
+std::string header(const std::string& name) {
+  for (const auto& [n, text] : fused_headers())
+    if (n == name) {
+      // Pasted in dependency order: drop the include guards' pragma and the local includes.
+      std::istringstream in(text);
+      std::string line, out = fmt::format("#line 1 \"{}\"\n", name);
+      while (std::getline(in, line)) {
+        if (line.rfind("#pragma once", 0) == 0 || line.rfind("#include \"", 0) == 0) line.clear();
+        out += line + "\n";
+      }
+      return out;
+    }
+  throw BackendError("the CPU backend's embedded header " + name + " is missing (a build error)");
+}
+
+// The `struct Params { ... };` of a math struct's source: [begin, end) or npos.
+std::pair<size_t, size_t> params_block(const std::string& s) {
+  const size_t b = s.find("struct Params");
+  if (b == std::string::npos) return {b, b};
+  size_t i = s.find('{', b);
+  if (i == std::string::npos) return {std::string::npos, std::string::npos};
+  int depth = 0;
+  for (; i < s.size(); ++i) {
+    if (s[i] == '{') ++depth;
+    if (s[i] == '}' && --depth == 0) break;
+  }
+  const size_t semi = s.find(';', i);
+  if (i >= s.size() || semi == std::string::npos) return {std::string::npos, std::string::npos};
+  return {b, semi + 1};
+}
+
+std::string weight(float w) { return fmt::format("{:#.9g}f", w); }
+
+}  // namespace
+
+FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c) {
+  FusedCpuSource out;
+  const bool risk = c.risk.enabled && c.settings.rollouts > 0;
+  std::vector<const PluginInstance*> all = {&c.dynamics};
+  for (const auto* list : {&c.running, &c.terminal})
+    for (const CostTerm& t : *list) all.push_back(&t.plugin);
+  if (risk)
+    for (const CostTerm& t : c.risk_costs) all.push_back(&t.plugin);
+
+  std::string scalar_params, lane_math;
+  std::map<std::string, std::string> seen;  // math type -> plugin name
+  for (const PluginInstance* p : all) {
+    const PluginDescriptor& d = p->descriptor();
+    if (d.device_source == nullptr || d.device_type == nullptr || *d.device_source == 0) {
+      out.why_not = fmt::format("plugin '{}' ({}) has no device source (RAMPPI_DEVICE_CODE)",
+                                p->name(), p->file().string());
+      return out;
+    }
+    if (auto it = seen.find(d.device_type); it != seen.end()) {
+      if (it->second != d.name) {
+        out.why_not = fmt::format("plugins '{}' and '{}' both define the math type '{}'",
+                                  it->second, d.name, d.device_type);
+        return out;
+      }
+      continue;
+    }
+    seen[d.device_type] = d.name;
+    if (!out.plugins.empty()) out.plugins += ", ";
+    out.plugins += d.name;
+    std::string text = d.device_source;
+    const auto [b, e] = params_block(text);
+    if (b == std::string::npos && e != std::string::npos) {
+      out.why_not = fmt::format("plugin '{}': its Params struct could not be found in its source",
+                                d.name);
+      return out;
+    }
+    if (b != std::string::npos) {
+      scalar_params += fmt::format(
+          "#line 1 \"plugin {} (Params)\"\nnamespace ramppi_scalar {{ struct {} {{\n{}\n}}; }}\n",
+          d.name, d.device_type, text.substr(b, e - b));
+      text = text.substr(0, b) +
+             fmt::format("using Params = ::ramppi_scalar::{}::Params;", d.device_type) +
+             text.substr(e);
+    }
+    lane_math += fmt::format("#line 1 \"plugin {} ({})\"\n{}\n", d.name,
+                             p->file().filename().string(), text);
+  }
+
+  const auto& dyn = *c.dynamics.descriptor().dynamics;
+  const int nx = dyn.state_dim, nu = dyn.control_dim;
+  std::string s = "// ramppi CPU fused lane kernels, generated from " + c.source.string() + "\n";
+  s += header("hd.hpp") + header("world.hpp") + header("lane_types.hpp");
+  s += "#define float ramppi::LaneF\n" + header("integrators.hpp") + "#undef float\n";
+  s += scalar_params;
+  s += "#define float ramppi::LaneF\n" + lane_math + "#undef float\n";
+  s += header("cpu_fused_abi.hpp");
+  s += "#line 1 \"ramppi generated lane kernels\"\n";
+  s += fmt::format("constexpr int NX = {}, NU = {};\n", nx, nu);
+  s += "static_assert(ramppi::kLanes == ramppi::kFusedLanes, \"lane width\");\n";
+  s += R"(namespace {
+using ramppi::LaneF;
+inline LaneF load_lanes(const float* p, int stride, int n) {
+  ramppi::LaneVf r;
+  for (int l = 0; l < ramppi::kLanes; ++l) r[l] = p[(l < n ? l : n - 1) * stride];
+  return LaneF(r);
+}
+inline void store_lanes(LaneF v, float* p, int n) {
+  for (int l = 0; l < n; ++l) p[l] = v[l];
+}
+}  // namespace
+)";
+  // Parameter references, in the order of out.params.
+  auto param = [&](const PluginInstance& p) {
+    const int i = static_cast<int>(out.params.size());
+    out.params.push_back(p.params());
+    return fmt::format("(*static_cast<const ::ramppi_scalar::{}::Params*>(a->params[{}]))",
+                       p.descriptor().device_type, i);
+  };
+  const std::string dtype = c.dynamics.descriptor().device_type;
+  const std::string pd = param(c.dynamics);
+  auto cost_terms = [&](const std::vector<CostTerm>& terms, const char* acc, const char* u) {
+    std::string b;
+    for (const CostTerm& t : terms)
+      b += fmt::format("    {} += {} * {}::cost({}, ctx, x, {}, k);\n", acc, weight(t.weight),
+                       t.plugin.descriptor().device_type, param(t.plugin), u);
+    return b;
+  };
+  // Nominal rollouts: the same order of operations as the per-call path (cpu_backend.cpp).
+  s += "extern \"C\" void ramppi_fused_nominal(const ramppi::FusedNominalArgs* a) {\n"
+       "  const ramppi::CostContext& ctx = *a->ctx;\n"
+       "  LaneF x[NX], xn[NX], u[NU];\n"
+       "  for (int j = 0; j < NX; ++j) x[j] = ctx.x0[j];\n"
+       "  LaneF cost = 0.f;\n"
+       "  for (int k = 0; k < a->K; ++k) {\n"
+       "    const float* uk = a->U + k * NU;\n"
+       "    for (int j = 0; j < NU; ++j) u[j] = load_lanes(uk + j, a->u_stride, a->n);\n";
+  s += cost_terms(c.running, "cost", "u");
+  s += "    if (a->gamma != 0.f) {\n"
+       "      const float* v = a->V + k * NU;\n"
+       "      LaneF acc = 0.f;\n"
+       "      for (int i = 0; i < NU; ++i)\n"
+       "        for (int j = 0; j < NU; ++j) acc += v[i] * a->sigma_inv[i * NU + j] * u[j];\n"
+       "      cost += a->gamma * acc;\n"
+       "    }\n";
+  s += fmt::format("    {}::step({}, x, u, a->dt, xn);\n", dtype, pd);
+  s += "    for (int j = 0; j < NX; ++j) x[j] = xn[j];\n  }\n  {\n    const int k = a->K;\n";
+  s += cost_terms(c.terminal, "cost", "nullptr");
+  s += "  }\n  store_lanes(cost, a->S, a->n);\n}\n";
+
+  // Disturbed rollouts of one sample.
+  s += "extern \"C\" void ramppi_fused_risk(const ramppi::FusedRiskArgs* a) {\n";
+  if (risk) {
+    s += "  const ramppi::CostContext& ctx = *a->ctx;\n"
+         "  LaneF x[NX], xn[NX], u[NU], w[NX], g[NX];\n"
+         "  for (int j = 0; j < NX; ++j) { x[j] = ctx.x0[j]; g[j] = a->g[j]; }\n"
+         "  LaneF L = 0.f, peak = -__builtin_inff();\n"
+         "  for (int k = 0; k < a->K; ++k) {\n"
+         "    for (int j = 0; j < NU; ++j) u[j] = a->U[k * NU + j];\n"
+         "    LaneF l = 0.f;\n";
+    s += cost_terms(c.risk_costs, "l", "u");
+    s += "    L += l;\n"
+         "    peak = ramppi::choose(peak < l, l, peak);\n"
+         "    const float* wk = a->w + k * a->w_step_stride;\n"
+         "    for (int j = 0; j < NX; ++j) w[j] = load_lanes(wk + j, NX, a->n);\n";
+    if (dyn.has_custom_disturbed_step)
+      s += fmt::format("    {}::disturbed_step({}, x, u, w, g, a->dt, xn);\n", dtype, pd);
+    else
+      s += fmt::format("    ramppi::additive_disturbed_step<{}>({}, x, u, w, g, a->dt, xn);\n",
+                       dtype, pd);
+    s += "    for (int j = 0; j < NX; ++j) x[j] = xn[j];\n  }\n"
+         "  store_lanes(L, a->L, a->n);\n  store_lanes(peak, a->peak, a->n);\n";
+  }
+  s += "}\n";
+  out.source = std::move(s);
+  return out;
+}
+
+}  // namespace ramppi::detail

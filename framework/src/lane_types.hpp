@@ -1,0 +1,241 @@
+// The lane types of the CPU backend's fused kernels (cpu_fused_source.cpp): plugin math compiled
+// with `float` read as LaneF runs 8 rollouts at once, one per SIMD lane (AVX2: one register).
+//
+// Compiled only into the generated kernel source, after <math.h> and the scalar SDK headers and
+// before `#define float ramppi::LaneF`. What a plugin's math may use on lane values:
+//   a pointer to data that is the same for every rollout (ctx.world's arrays) declared
+//   `const auto*` (`const float*` would read as a LaneF pointer);
+//   arithmetic + - * / (also with float operands), comparisons (giving a LaneM),
+//   masks combined with && || ! (both sides evaluated), ramppi::choose(mask, a, b) for a
+//   varying condition (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
+//   per-call path), sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
+//   floorf copysignf, clampf; uniform control flow (on Params, loop counters, k) as written.
+// sqrtf, fabsf, floorf, arithmetic and comparisons give the same bits as the scalar functions;
+// sin, cos, atan, tan, exp and log are this file's own polynomials (Cephes' single-precision
+// coefficients; a few ulp from glibc's, docs/benchmarks.md gives the measured agreement).
+#pragma once
+
+namespace ramppi {
+
+constexpr int kLanes = 8;
+typedef float LaneVf __attribute__((vector_size(32)));
+typedef int LaneVi __attribute__((vector_size(32)));
+
+struct LaneM;
+struct LaneI;
+
+// Eight floats.
+struct LaneF {
+  LaneVf v;
+  LaneF() = default;
+  LaneF(float s) : v(LaneVf{} + s) {}                       // NOLINT: a literal broadcasts
+  LaneF(double s) : v(LaneVf{} + static_cast<float>(s)) {}  // NOLINT
+  LaneF(int s) : v(LaneVf{} + static_cast<float>(s)) {}     // NOLINT
+  explicit LaneF(LaneVf x) : v(x) {}
+  LaneF& operator+=(LaneF o) {
+    v += o.v;
+    return *this;
+  }
+  LaneF& operator-=(LaneF o) {
+    v -= o.v;
+    return *this;
+  }
+  LaneF& operator*=(LaneF o) {
+    v *= o.v;
+    return *this;
+  }
+  LaneF& operator/=(LaneF o) {
+    v /= o.v;
+    return *this;
+  }
+  float operator[](int i) const { return v[i]; }
+};
+
+// Eight lane conditions (all bits set = true).
+struct LaneM {
+  LaneVi v;
+};
+
+// Eight ints (grid indices).
+struct LaneI {
+  LaneVi v;
+  LaneI() = default;
+  explicit LaneI(int s) : v(LaneVi{} + s) {}
+  explicit LaneI(LaneVi x) : v(x) {}
+  int operator[](int i) const { return v[i]; }
+};
+
+inline LaneF operator+(LaneF a, LaneF b) { return LaneF(a.v + b.v); }
+inline LaneF operator-(LaneF a, LaneF b) { return LaneF(a.v - b.v); }
+inline LaneF operator*(LaneF a, LaneF b) { return LaneF(a.v * b.v); }
+inline LaneF operator/(LaneF a, LaneF b) { return LaneF(a.v / b.v); }
+inline LaneF operator-(LaneF a) { return LaneF(-a.v); }
+inline LaneF operator+(LaneF a) { return a; }
+inline LaneM operator<(LaneF a, LaneF b) { return {a.v < b.v}; }
+inline LaneM operator<=(LaneF a, LaneF b) { return {a.v <= b.v}; }
+inline LaneM operator>(LaneF a, LaneF b) { return {a.v > b.v}; }
+inline LaneM operator>=(LaneF a, LaneF b) { return {a.v >= b.v}; }
+inline LaneM operator==(LaneF a, LaneF b) { return {a.v == b.v}; }
+inline LaneM operator!=(LaneF a, LaneF b) { return {a.v != b.v}; }
+inline LaneM operator&&(LaneM a, LaneM b) { return {a.v & b.v}; }
+inline LaneM operator||(LaneM a, LaneM b) { return {a.v | b.v}; }
+inline LaneM operator&&(bool a, LaneM b) { return {b.v & (a ? -1 : 0)}; }
+inline LaneM operator&&(LaneM a, bool b) { return {a.v & (b ? -1 : 0)}; }
+inline LaneM operator||(bool a, LaneM b) { return {b.v | (a ? -1 : 0)}; }
+inline LaneM operator||(LaneM a, bool b) { return {a.v | (b ? -1 : 0)}; }
+inline LaneM operator!(LaneM a) { return {~a.v}; }
+
+inline LaneI operator+(LaneI a, LaneI b) { return LaneI(a.v + b.v); }
+inline LaneI operator-(LaneI a, LaneI b) { return LaneI(a.v - b.v); }
+inline LaneI operator*(LaneI a, LaneI b) { return LaneI(a.v * b.v); }
+inline LaneI operator+(LaneI a, int b) { return LaneI(a.v + b); }
+inline LaneI operator+(int a, LaneI b) { return LaneI(a + b.v); }
+inline LaneI operator*(LaneI a, int b) { return LaneI(a.v * b); }
+inline LaneI operator*(int a, LaneI b) { return LaneI(a * b.v); }
+
+// The lane form of `c ? a : b` (hd.hpp's choose for scalars).
+inline LaneF choose(LaneM c, LaneF a, LaneF b) { return LaneF(c.v ? a.v : b.v); }
+inline LaneI choose(LaneM c, LaneI a, LaneI b) { return LaneI(c.v ? a.v : b.v); }
+inline LaneM choose(LaneM c, LaneM a, LaneM b) { return {c.v ? a.v : b.v}; }
+
+// Truncation towards zero, as static_cast<int>; and back.
+inline LaneI trunc_to_int(LaneF x) { return LaneI(__builtin_convertvector(x.v, LaneVi)); }
+inline LaneF to_float(LaneI i) { return LaneF(__builtin_convertvector(i.v, LaneVf)); }
+
+// p[i] for each lane's i (read-only data: the track grid).
+inline LaneF gather(const float* p, LaneI i) {
+  LaneVf r;
+  for (int l = 0; l < kLanes; ++l) r[l] = p[i.v[l]];
+  return LaneF(r);
+}
+
+inline LaneF fabsf(LaneF x) {
+  return LaneF(reinterpret_cast<LaneVf>(reinterpret_cast<LaneVi>(x.v) & 0x7fffffff));
+}
+inline LaneF copysignf(LaneF a, LaneF b) {
+  const LaneVi m = reinterpret_cast<LaneVi>(a.v) & 0x7fffffff;
+  const LaneVi s = reinterpret_cast<LaneVi>(b.v) & static_cast<int>(0x80000000u);
+  return LaneF(reinterpret_cast<LaneVf>(m | s));
+}
+// C's fmaxf / fminf: a NaN operand gives the other one.
+inline LaneF fmaxf(LaneF a, LaneF b) { return LaneF(b.v != b.v ? a.v : (a.v > b.v ? a.v : b.v)); }
+inline LaneF fminf(LaneF a, LaneF b) { return LaneF(b.v != b.v ? a.v : (a.v < b.v ? a.v : b.v)); }
+inline LaneF clampf(LaneF v, LaneF lo, LaneF hi) { return fminf(fmaxf(v, lo), hi); }
+inline LaneF sqrtf(LaneF x) {
+  LaneVf r;
+  for (int l = 0; l < kLanes; ++l) r[l] = __builtin_sqrtf(x.v[l]);
+  return LaneF(r);
+}
+inline LaneF floorf(LaneF x) {
+  LaneVf r;
+  for (int l = 0; l < kLanes; ++l) r[l] = __builtin_floorf(x.v[l]);
+  return LaneF(r);
+}
+inline LaneF rint_lanes(LaneF x) {
+  LaneVf r;
+  for (int l = 0; l < kLanes; ++l) r[l] = __builtin_rintf(x.v[l]);
+  return LaneF(r);
+}
+
+// sin and cos after a three-part Cody-Waite reduction by pi/2 (accurate for |x| < ~8000 rad).
+inline void sincosf(LaneF x, LaneF* s_out, LaneF* c_out) {
+  const LaneF j = rint_lanes(x * 0.636619772367581343f);
+  const LaneVi q = __builtin_convertvector(j.v, LaneVi);
+  LaneF r = x - j * 1.5703125f;
+  r = r - j * 4.837512969970703125e-4f;
+  r = r - j * 7.54978995489188216e-8f;
+  const LaneF z = r * r;
+  const LaneF s = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const LaneF c =
+      1.f - 0.5f * z +
+      z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const LaneVi odd = (q & 1) != 0;
+  const LaneVf sv = odd ? c.v : s.v, cv = odd ? s.v : c.v;
+  *s_out = LaneF((q & 2) != 0 ? -sv : sv);
+  *c_out = LaneF(((q + 1) & 2) != 0 ? -cv : cv);
+}
+inline LaneF sinf(LaneF x) {
+  LaneF s, c;
+  sincosf(x, &s, &c);
+  return s;
+}
+inline LaneF cosf(LaneF x) {
+  LaneF s, c;
+  sincosf(x, &s, &c);
+  return c;
+}
+inline LaneF tanf(LaneF x) {
+  LaneF s, c;
+  sincosf(x, &s, &c);
+  return s / c;
+}
+inline LaneF atanf(LaneF x) {
+  const LaneF ax = fabsf(x);
+  const LaneVi big = ax.v > 2.414213562373095f, mid = ax.v > 0.4142135623730950f;
+  const LaneVf y0 = big ? (LaneVf{} + 1.5707963267948966f)
+                        : (mid ? (LaneVf{} + 0.7853981633974483f) : LaneVf{});
+  const LaneVf xr = big ? -1.f / ax.v : (mid ? (ax.v - 1.f) / (ax.v + 1.f) : ax.v);
+  const LaneF t(xr);
+  const LaneF z = t * t;
+  const LaneF r = (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z -
+                   3.33329491539e-1f) *
+                      z * t +
+                  t + LaneF(y0);
+  return copysignf(r, x);
+}
+// exp: 2^n e^r, |r| <= ln2 / 2; under/overflow saturate to 0 / inf.
+inline LaneF expf(LaneF x) {
+  const LaneF xc = fminf(fmaxf(x, -103.97f), 88.73f);
+  const LaneF n = rint_lanes(xc * 1.44269504088896341f);
+  LaneF r = xc - n * 0.693359375f;
+  r = r - n * -2.12194440e-4f;
+  const LaneF z = r * r;
+  const LaneF p =
+      ((((1.9875691500e-4f * r + 1.3981999507e-3f) * r + 8.3334519073e-3f) * r + 4.1665795894e-2f) *
+           r +
+       1.6666665459e-1f) *
+          r +
+      5.0000001201e-1f;
+  const LaneF e = p * z + r + 1.f;
+  const LaneVi ni = __builtin_convertvector(n.v, LaneVi);
+  // 2^n in two factors, so n down to -150 stays representable
+  const LaneVi n1 = ni / 2, n2 = ni - n1;
+  const LaneF f1(reinterpret_cast<LaneVf>((n1 + 127) << 23));
+  const LaneF f2(reinterpret_cast<LaneVf>((n2 + 127) << 23));
+  LaneF out = e * f1 * f2;
+  out = choose(x > 88.73f, LaneF(__builtin_inff()), out);
+  out = choose(x < -103.97f, LaneF(0.f), out);
+  return choose(x != x, x, out);
+}
+// log: frexp, then Cephes' polynomial on [sqrt(1/2), sqrt(2)); log(0) = -inf, log(<0) = NaN.
+inline LaneF logf(LaneF x) {
+  const LaneVi bits = reinterpret_cast<LaneVi>(x.v);
+  LaneVi e = ((bits >> 23) & 0xff) - 126;
+  LaneF m(reinterpret_cast<LaneVf>((bits & 0x007fffff) | 0x3f000000));  // [0.5, 1)
+  const LaneVi small = m.v < 0.707106781186547524f;
+  e = e - (small & 1);
+  m = LaneF(small ? m.v + m.v - 1.f : m.v - 1.f);
+  const LaneF z = m * m;
+  LaneF y = ((((((((7.0376836292e-2f * m - 1.1514610310e-1f) * m + 1.1676998740e-1f) * m -
+                  1.2420140846e-1f) *
+                     m +
+                 1.4249322787e-1f) *
+                    m -
+                1.6668057665e-1f) *
+                   m +
+               2.0000714765e-1f) *
+                  m -
+              2.4999993993e-1f) *
+                 m +
+             3.3333331174e-1f) *
+            m * z;
+  const LaneF fe(__builtin_convertvector(e, LaneVf));
+  y = y + fe * -2.12194440e-4f;
+  y = y - 0.5f * z;
+  LaneF r = m + y + fe * 0.693359375f;
+  r = choose(x == 0.f, LaneF(-__builtin_inff()), r);
+  r = choose(x < 0.f || x != x, LaneF(__builtin_nanf("")), r);
+  return choose(x == LaneF(__builtin_inff()), x, r);
+}
+
+}  // namespace ramppi

@@ -1,0 +1,158 @@
+// The CPU backend's fused lane kernels (controller.cpu.kernels = "fused": dynamics and costs of 8
+// rollouts at once in SIMD lanes, compiled at run time) against the scalar reference, on configs
+// that together use every shipped dynamics and cost plugin (tests/cuda/cuda_test_configs.hpp,
+// also the CUDA parity test's) and an out-of-tree plugin with its own disturbed step; the fused
+// results for 1 and 2 threads; and the fallback of a plugin without source text.
+//
+// Tolerances (stated in docs/benchmarks.md): the sampled controls are the same bits (the
+// exploration noise is drawn as before); the lanes round arithmetic as the scalar code does
+// (no contraction to FMA) and differ only in sin / cos / atan (lane_types.hpp's polynomials,
+// a few ulp from glibc's). Per-sample costs S and risk values rho then agree within 1e-4
+// relative (plus 1e-4 absolute) except where a sample sits on a discontinuity of a cost (the
+// obstacle indicator, the boundary's max(0, .)): at most 1 % of the samples may differ more.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "../cuda/cuda_test_configs.hpp"
+#include "ramppi/controller.hpp"
+#include "ramppi/plugin_host.hpp"
+#include "ramppi/sim/world.hpp"
+
+namespace {
+
+ramppi::ControllerConfig make(const std::string& text, const std::string& name,
+                              ramppi::CpuKernels kernels, int threads) {
+  auto c = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+  c.settings.cpu.kernels = kernels;
+  c.settings.threads = threads;
+  return c;
+}
+
+float rel(float a, float b) {
+  if (std::isinf(a) || std::isinf(b)) return a == b ? 0.f : 1.f;
+  return std::abs(a - b) / std::max({1.f, std::abs(a), std::abs(b)});
+}
+
+bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+// Fraction of entries further apart than 1e-4 (relative, 1e-4 absolute); the largest difference.
+std::pair<double, float> spread(const std::vector<float>& a, const std::vector<float>& b) {
+  int far = 0;
+  float worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const float r = rel(a[i], b[i]);
+    worst = std::max(worst, r);
+    far += r > 1e-4f;
+  }
+  return {a.empty() ? 0.0 : static_cast<double>(far) / a.size(), worst};
+}
+
+}  // namespace
+
+TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin") {
+  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+    CAPTURE(name);
+    ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
+    ramppi::Controller one(make(text, name, ramppi::CpuKernels::fused, 1));
+    ramppi::Controller two(make(text, name, ramppi::CpuKernels::fused, 2));
+    const std::string info = one.backend().info();
+    CAPTURE(info);
+    REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
+    std::vector<float> x(ref.state_dim(), 0.f);
+    if (ref.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};  // on the paper's track
+    const std::vector<float> u_ref = ref.compute(x);
+    const std::vector<float> u1 = one.compute(x);
+    const std::vector<float> u2 = two.compute(x);
+    const auto& dr = ref.diagnostics();
+    const auto& d1 = one.diagnostics();
+    const auto& d2 = two.diagnostics();
+    // Thread count: the same bits.
+    CHECK(same_bits(d1.cost, d2.cost));
+    CHECK(same_bits(d1.risk, d2.risk));
+    CHECK(same_bits(u1, u2));
+    // Scalar reference: the samples are the same bits, S and rho within the tolerances.
+    CHECK(same_bits(d1.controls, dr.controls));
+    const auto [far_s, worst_s] = spread(d1.cost, dr.cost);
+    const auto [far_r, worst_r] = spread(d1.risk, dr.risk);
+    MESSAGE(name << ": S beyond 1e-4 " << far_s << " (max rel " << worst_s << "), rho beyond 1e-4 "
+                 << far_r << " (max rel " << worst_r << ")");
+    CHECK(far_s <= 0.01);
+    CHECK(far_r <= 0.01);
+    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 2e-2f);
+  }
+}
+
+TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step, bit for bit") {
+  // multiplicative.cpp is pure arithmetic (no special function), so the lanes give the scalar
+  // path's bits exactly: S, rho and the control.
+  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+    if (name != "custom_disturbed_step") continue;
+    ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
+    ramppi::Controller fused(make(text, name, ramppi::CpuKernels::fused, 2));
+    REQUIRE(fused.backend().info().find("lane kernels") != std::string::npos);
+    std::vector<float> x = {0.1f};
+    for (int it = 0; it < 3; ++it) {
+      const auto u_ref = ref.compute(x);
+      const auto u = fused.compute(x);
+      CHECK(same_bits(u, u_ref));
+      CHECK(same_bits(fused.diagnostics().cost, ref.diagnostics().cost));
+      CHECK(same_bits(fused.diagnostics().risk, ref.diagnostics().risk));
+      x[0] += 0.05f;
+    }
+  }
+}
+
+namespace {
+// A cost registered in-process with no source text: it cannot be fused.
+ramppi::PluginStatus x_squared(const void*, const ramppi::CostContext* ctx, int count,
+                               const float* x, const float*, int, int, float weight, float* out) {
+  for (int i = 0; i < count; ++i) out[i] += weight * x[i * ctx->state_dim] * x[i * ctx->state_dim];
+  return nullptr;
+}
+ramppi::PluginStatus no_params(void*) { return nullptr; }
+ramppi::PluginStatus valid(const void*, const ramppi::ValidateContext*, const char** problem) {
+  *problem = nullptr;
+  return nullptr;
+}
+const ramppi::CostOps kCostOps{&x_squared};
+}  // namespace
+
+TEST_CASE("fused: a plugin without source text runs the per-call path, with the same results") {
+  ramppi::PluginDescriptor d{};
+  d.magic = ramppi::kPluginMagic;
+  d.abi_version = ramppi::kPluginAbiVersion;
+  d.kind = ramppi::PluginKind::Cost;
+  d.name = "fused_test_x_squared";
+  d.doc = "x0^2, registered in-process without source text";
+  d.version = "test";
+  d.params_align = 1;
+  d.init_params = &no_params;
+  d.validate_params = &valid;
+  d.cost = &kCostOps;
+  ramppi::register_plugin(d, "<test>");
+  const std::string text = R"(
+[dynamics]
+plugin = "double_integrator"
+[controller]
+samples = 40
+horizon = 10
+control_std = [0.5, 0.5]
+u_min = [-1.0, -1.0]
+u_max = [1.0, 1.0]
+[[cost]]
+plugin = "fused_test_x_squared"
+)";
+  ramppi::Controller lanes(make(text, "x_squared", ramppi::CpuKernels::lanes, 1));
+  ramppi::Controller fused(make(text, "x_squared", ramppi::CpuKernels::fused, 1));
+  CHECK(fused.backend().info().find("not fused") != std::string::npos);
+  const std::vector<float> x = {0.3f, -0.2f, 0.f, 0.f};
+  CHECK(same_bits(fused.compute(x), lanes.compute(x)));
+  CHECK(same_bits(fused.diagnostics().cost, lanes.diagnostics().cost));
+  ramppi::unregister_plugin("fused_test_x_squared");
+}
