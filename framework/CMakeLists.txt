@@ -14,7 +14,7 @@ file(GLOB framework_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 set(fused_header_list)
 set(fused_header_deps)
 foreach(h include/ramppi/sdk/hd.hpp include/ramppi/sdk/world.hpp include/ramppi/sdk/integrators.hpp
-          src/lane_types.hpp src/cpu_fused_abi.hpp)
+          src/lane_types.hpp src/lane_random.hpp src/cpu_fused_abi.hpp)
   get_filename_component(n ${h} NAME)
   list(APPEND fused_header_list "${n}=${CMAKE_CURRENT_SOURCE_DIR}/${h}")
   list(APPEND fused_header_deps ${CMAKE_CURRENT_SOURCE_DIR}/${h})

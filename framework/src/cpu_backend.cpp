@@ -80,7 +80,7 @@ class CpuBackend final : public Backend {
     }
     world_ = c.world ? c.world->view() : World{};
     if (c.settings.cpu.kernels == CpuKernels::fused) load_fused();
-    if (fused_.nominal)
+    if (fused_.nominal && !fused_.noise)
       for (auto& s : scratch_) s.wk.resize(static_cast<size_t>(K_) * N_ * nx_);
   }
 
@@ -115,7 +115,8 @@ class CpuBackend final : public Backend {
     pool_.run(chunks, [&](int chunk, int worker) {
       const int m0 = chunk * kChunk, m1 = std::min(M_, m0 + kChunk);
       Scratch& s = scratch_[worker];
-      for (int m = m0; m < m1; ++m) sample_controls(m, s.z.data());
+      if (!fused_.nominal)  // the fused kernel draws the samples itself
+        for (int m = m0; m < m1; ++m) sample_controls(m, s.z.data());
       rollout(m0, m1, s);
       for (int m = m0; m < m1; ++m) {
         rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
@@ -179,19 +180,26 @@ class CpuBackend final : public Backend {
     const int n = m1 - m0;
     const int ustride = K_ * nu_;
     if (fused_.nominal) {
-      FusedNominalArgs a{fused_params_.data(),
-                         &ctx_,
-                         0,
-                         nullptr,
-                         ustride,
-                         V_.data(),
-                         sigma_inv_.data(),
-                         c_.settings.gamma,
-                         K_,
-                         c_.settings.dt_s,
-                         nullptr};
+      const auto& st = c_.settings;
+      FusedNominalArgs a{};
+      a.params = fused_params_.data();
+      a.ctx = &ctx_;
+      a.u_stride = ustride;
+      a.seed = st.seed;
+      a.iteration = iteration_;
+      a.with_mean = with_mean_;
+      a.integrated = st.exploration == Exploration::integrated;
+      a.chol = chol_.data();
+      a.u_min = st.u_min.data();
+      a.u_max = st.u_max.data();
+      a.V = V_.data();
+      a.sigma_inv = sigma_inv_.data();
+      a.gamma = st.gamma;
+      a.K = K_;
+      a.dt = st.dt_s;
       for (int g = m0; g < m1; g += kFusedLanes) {
         a.n = std::min(kFusedLanes, m1 - g);
+        a.sample0 = g;
         a.U = U_.data() + static_cast<size_t>(g) * ustride;
         a.S = S_.data() + g;
         fused_.nominal(&a);
@@ -239,23 +247,24 @@ class CpuBackend final : public Backend {
     const auto& noise = *c_.disturbance.noise.descriptor().noise;
     if (fused_.risk) {
       const int stride = N * nx_;
-      for (int k = 0; k < K_; ++k)
+      for (int k = 0; k < K_ && !fused_.noise; ++k)
         check_status(noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed,
                                   kRngDisturbance, iteration_, m, 0, k, s.wk.data() + k * stride),
                      c_.disturbance.noise, "sample");
-      FusedRiskArgs a{fused_params_.data(),
-                      &ctx_,
-                      0,
-                      U,
-                      nullptr,
-                      stride,
-                      c_.disturbance.scale.data(),
-                      K_,
-                      c_.settings.dt_s,
-                      nullptr,
-                      nullptr};
+      FusedRiskArgs a{};
+      a.params = fused_params_.data();
+      a.ctx = &ctx_;
+      a.U = U;
+      a.seed = c_.settings.seed;
+      a.iteration = iteration_;
+      a.sample = m;
+      a.w_step_stride = stride;
+      a.g = c_.disturbance.scale.data();
+      a.K = K_;
+      a.dt = c_.settings.dt_s;
       for (int g = 0; g < N; g += kFusedLanes) {
         a.n = std::min(kFusedLanes, N - g);
+        a.rollout0 = g;
         a.w = s.wk.data() + g * nx_;
         a.L = s.L.data() + g;
         a.peak = s.peak.data() + g;
@@ -351,18 +360,31 @@ class CpuBackend final : public Backend {
   // kernels = "fused": generate and compile (or find in the cache) the lane kernels; when the
   // config cannot be fused, say why once and keep the per-call path.
   void load_fused() {
-    const detail::FusedCpuSource src = detail::generate_fused_cpu_source(c_);
-    std::string why = src.why_not;
-    if (why.empty()) {
-      detail::FusedCompileResult r = detail::compile_fused_kernels(src.source,
-                                                                   c_.settings.cpu.compiler,
-                                                                   c_.settings.cpu.extra_flags);
-      if (r.error.empty()) {
-        fused_ = std::move(r.kernels);
-        fused_params_ = src.params;
-        return;
+    // First with the noise plugin's math in the lanes too; if that does not compile (a
+    // value-dependent draw, no source text), with the noise drawn per batch beforehand.
+    std::string why_noise, why;
+    for (const bool with_noise : {true, false}) {
+      if (!with_noise && (N_ == 0 || why.empty())) break;
+      const detail::FusedCpuSource src = detail::generate_fused_cpu_source(c_, with_noise);
+      why = src.why_not;
+      if (why.empty()) {
+        detail::FusedCompileResult r = detail::compile_fused_kernels(src.source,
+                                                                     c_.settings.cpu.compiler,
+                                                                     c_.settings.cpu.extra_flags);
+        if (r.error.empty()) {
+          fused_ = std::move(r.kernels);
+          fused_params_ = src.params;
+          if (!why_noise.empty())
+            std::fprintf(stderr,
+                         "ramppi: %s: controller.cpu.kernels = \"fused\": the noise plugin '%s' "
+                         "does not run in SIMD lanes (%s); it is called per batch\n",
+                         c_.source.string().c_str(), c_.disturbance.noise.name().c_str(),
+                         why_noise.substr(0, why_noise.find('\n')).c_str());
+          return;
+        }
+        why = r.error;
       }
-      why = r.error;
+      if (with_noise) why_noise = why;
     }
     std::fprintf(stderr,
                  "ramppi: %s: controller.cpu.kernels = \"fused\": %s; the CPU backend runs the "

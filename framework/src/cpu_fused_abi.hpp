@@ -9,14 +9,24 @@ namespace ramppi {
 
 constexpr int kFusedLanes = 8;  // rollouts per call: lane_types.hpp's kLanes
 
-// Nominal rollouts of n samples (Algorithm 1, lines 10-13): S = phi(x_K) + sum_k q(x_k) +
-// gamma v_k' Sigma^-1 u_k, from x0 = ctx->x0.
+// Samples sample0 .. sample0 + n - 1 (Algorithm 1, lines 4-9: eps = chol(Sigma) z, integrated
+// or white, u = clamp(v + eps) for the first with_mean samples, clamp(eps) after) written to U,
+// and their nominal rollouts (lines 10-13): S = phi(x_K) + sum_k q(x_k) + gamma v_k' Sigma^-1 u_k,
+// from x0 = ctx->x0.
 struct FusedNominalArgs {
   const void* const* params;  // each fused plugin instance's Params, in the generator's order
   const CostContext* ctx;
-  int n;           // rollouts in this call, 1..8
-  const float* U;  // sample 0's controls [K][nu]; sample i at U + i * u_stride
+  int n;     // rollouts in this call, 1..8
+  float* U;  // out: sample 0's controls [K][nu]; sample i at U + i * u_stride
   int u_stride;
+  unsigned long long seed;
+  unsigned iteration;
+  int sample0;
+  int with_mean;           // samples below it are centred on V
+  int integrated;          // exploration: eps_k = eps_{k-1} + e dt (1) or e (0)
+  const float* chol;       // [nu][nu], lower triangle
+  const float* u_min;      // [nu]
+  const float* u_max;      // [nu]
   const float* V;          // mean sequence [K][nu], for the gamma term
   const float* sigma_inv;  // [nu][nu]
   float gamma;
@@ -26,12 +36,17 @@ struct FusedNominalArgs {
 };
 
 // Disturbed rollouts of one sample under its controls U (lines 14-17): L = sum_k l(x~_k),
-// peak = max_k l(x~_k), with the disturbances w drawn beforehand by the noise plugin.
+// peak = max_k l(x~_k); the disturbances drawn in the lanes by the noise plugin's math, or (when
+// the noise plugin does not compile in lanes, FusedKernels::noise false) beforehand into w.
 struct FusedRiskArgs {
   const void* const* params;
   const CostContext* ctx;
-  int n;              // rollouts in this call, 1..8
-  const float* U;     // the sample's controls [K][nu]
+  int n;                    // rollouts in this call, 1..8
+  const float* U;           // the sample's controls [K][nu]
+  unsigned long long seed;  // with the noise fused: the disturbance streams of
+  unsigned iteration;       //   (iteration, sample, rollout0 + i, k)
+  int sample;
+  int rollout0;
   const float* w;     // rollout 0's w at step 0 [nx]; rollout i, step k at
   int w_step_stride;  //   w + k * w_step_stride + i * nx
   const float* g;     // disturbance scale [nx]

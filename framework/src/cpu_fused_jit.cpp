@@ -121,8 +121,12 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
       // The source stays beside the cache for the user to look at.
       const fs::path kept = dir / fmt::format("cpu-{:016x}-failed.cpp", key);
       fs::rename(src, kept, ec);
-      r.error = fmt::format("{} failed (source kept in {}):\n{}", compiler, kept.string(),
-                            log.substr(0, 4000));
+      // The first error first (the message's first line), then the log.
+      const size_t e = log.find("error:");
+      const size_t b = e == std::string::npos ? 0 : log.rfind('\n', e) + 1;
+      const std::string first = log.substr(b, log.find('\n', b) - b);
+      r.error = fmt::format("{} failed: {} (source kept in {}):\n{}", compiler, first,
+                            kept.string(), log.substr(0, 4000));
       fs::remove(tmp, ec);
       return r;
     }
@@ -144,7 +148,9 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
   r.kernels.library = std::shared_ptr<void>(h, [](void* p) { dlclose(p); });
   r.kernels.nominal = reinterpret_cast<FusedNominalFn>(dlsym(h, "ramppi_fused_nominal"));
   r.kernels.risk = reinterpret_cast<FusedRiskFn>(dlsym(h, "ramppi_fused_risk"));
-  if (!r.kernels.nominal || !r.kernels.risk)
+  const auto* noise = static_cast<const int*>(dlsym(h, "ramppi_fused_noise"));
+  r.kernels.noise = noise && *noise == 1;
+  if (!r.kernels.nominal || !r.kernels.risk || !noise)
     r.error = fmt::format("{} lacks the kernel entry points (delete it to recompile)",
                           lib.string());
   return r;

@@ -13,6 +13,7 @@ namespace ramppi::detail {
 struct FusedKernels {
   FusedNominalFn nominal = nullptr;
   FusedRiskFn risk = nullptr;
+  bool noise = false;             // the noise plugin's math runs in the lanes too
   std::shared_ptr<void> library;  // the dlopen handle
   std::string file;               // the cached library
   bool from_cache = false;

@@ -44,7 +44,7 @@ std::string weight(float w) { return fmt::format("{:#.9g}f", w); }
 
 }  // namespace
 
-FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c) {
+FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_noise) {
   FusedCpuSource out;
   const bool risk = c.risk.enabled && c.settings.rollouts > 0;
   std::vector<const PluginInstance*> all = {&c.dynamics};
@@ -52,6 +52,8 @@ FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c) {
     for (const CostTerm& t : *list) all.push_back(&t.plugin);
   if (risk)
     for (const CostTerm& t : c.risk_costs) all.push_back(&t.plugin);
+  fuse_noise = fuse_noise && risk;
+  if (fuse_noise) all.push_back(&c.disturbance.noise);
 
   std::string scalar_params, lane_math;
   std::map<std::string, std::string> seen;  // math type -> plugin name
@@ -95,7 +97,8 @@ FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c) {
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   const int nx = dyn.state_dim, nu = dyn.control_dim;
   std::string s = "// ramppi CPU fused lane kernels, generated from " + c.source.string() + "\n";
-  s += header("hd.hpp") + header("world.hpp") + header("lane_types.hpp");
+  s += header("hd.hpp") + header("world.hpp") + header("lane_types.hpp") +
+       header("lane_random.hpp");
   s += "#define float ramppi::LaneF\n" + header("integrators.hpp") + "#undef float\n";
   s += scalar_params;
   s += "#define float ramppi::LaneF\n" + lane_math + "#undef float\n";
@@ -132,14 +135,28 @@ inline void store_lanes(LaneF v, float* p, int n) {
     return b;
   };
   // Nominal rollouts: the same order of operations as the per-call path (cpu_backend.cpp).
-  s += "extern \"C\" void ramppi_fused_nominal(const ramppi::FusedNominalArgs* a) {\n"
-       "  const ramppi::CostContext& ctx = *a->ctx;\n"
-       "  LaneF x[NX], xn[NX], u[NU];\n"
-       "  for (int j = 0; j < NX; ++j) x[j] = ctx.x0[j];\n"
-       "  LaneF cost = 0.f;\n"
-       "  for (int k = 0; k < a->K; ++k) {\n"
-       "    const float* uk = a->U + k * NU;\n"
-       "    for (int j = 0; j < NU; ++j) u[j] = load_lanes(uk + j, a->u_stride, a->n);\n";
+  s +=
+      "extern \"C\" __attribute__((flatten)) void ramppi_fused_nominal(const ramppi::FusedNominalArgs* a) {\n"
+      "  const ramppi::CostContext& ctx = *a->ctx;\n"
+      "  LaneF x[NX], xn[NX], u[NU];\n"
+      "  for (int j = 0; j < NX; ++j) x[j] = ctx.x0[j];\n"
+      "  LaneF cost = 0.f, eps[NU], z[NU];\n"
+      "  for (int j = 0; j < NU; ++j) eps[j] = 0.f;\n"
+      "  unsigned k0, k1;\n"
+      "  ramppi::lane_stream_key(a->seed, 1u /* kRngExploration */, k0, k1);\n"
+      "  ramppi::LaneVu sample, zero{};\n"
+      "  for (int l = 0; l < ramppi::kLanes; ++l) sample[l] = static_cast<unsigned>(a->sample0 + (l < a->n ? l : a->n - 1));\n"
+      "  const ramppi::LaneM centred{reinterpret_cast<ramppi::LaneVi>(sample) < a->with_mean};\n"
+      "  for (int k = 0; k < a->K; ++k) {\n"
+      "    ramppi::lane_step_normals(k0, k1, a->iteration, sample, zero, static_cast<unsigned>(k), NU, z);\n"
+      "    for (int i = 0; i < NU; ++i) {\n"
+      "      LaneF e = 0.f;\n"
+      "      for (int j = 0; j <= i; ++j) e += a->chol[i * NU + j] * z[j];\n"
+      "      eps[i] = a->integrated ? eps[i] + e * a->dt : e;\n"
+      "      const LaneF mean = ramppi::choose(centred, LaneF(a->V[k * NU + i]), LaneF(0.f));\n"
+      "      u[i] = ramppi::clampf(mean + eps[i], a->u_min[i], a->u_max[i]);\n"
+      "      for (int l = 0; l < a->n; ++l) a->U[l * a->u_stride + k * NU + i] = u[i][l];\n"
+      "    }\n";
   s += cost_terms(c.running, "cost", "u");
   s += "    if (a->gamma != 0.f) {\n"
        "      const float* v = a->V + k * NU;\n"
@@ -154,20 +171,33 @@ inline void store_lanes(LaneF v, float* p, int n) {
   s += "  }\n  store_lanes(cost, a->S, a->n);\n}\n";
 
   // Disturbed rollouts of one sample.
-  s += "extern \"C\" void ramppi_fused_risk(const ramppi::FusedRiskArgs* a) {\n";
+  s +=
+      "extern \"C\" __attribute__((flatten)) void ramppi_fused_risk(const ramppi::FusedRiskArgs* a) {\n";
   if (risk) {
     s += "  const ramppi::CostContext& ctx = *a->ctx;\n"
          "  LaneF x[NX], xn[NX], u[NU], w[NX], g[NX];\n"
          "  for (int j = 0; j < NX; ++j) { x[j] = ctx.x0[j]; g[j] = a->g[j]; }\n"
          "  LaneF L = 0.f, peak = -__builtin_inff();\n"
+         "  const ramppi::LaneVu sample = ramppi::LaneVu{} + static_cast<unsigned>(a->sample);\n"
+         "  ramppi::LaneVu rollout;\n"
+         "  for (int l = 0; l < ramppi::kLanes; ++l)\n"
+         "    rollout[l] = static_cast<unsigned>(a->rollout0 + (l < a->n ? l : a->n - 1));\n"
+         "  (void)sample;\n"
          "  for (int k = 0; k < a->K; ++k) {\n"
          "    for (int j = 0; j < NU; ++j) u[j] = a->U[k * NU + j];\n"
          "    LaneF l = 0.f;\n";
     s += cost_terms(c.risk_costs, "l", "u");
     s += "    L += l;\n"
-         "    peak = ramppi::choose(peak < l, l, peak);\n"
-         "    const float* wk = a->w + k * a->w_step_stride;\n"
-         "    for (int j = 0; j < NX; ++j) w[j] = load_lanes(wk + j, NX, a->n);\n";
+         "    peak = ramppi::choose(peak < l, l, peak);\n";
+    if (fuse_noise)
+      s += fmt::format(
+          "    ramppi::RngStream rng(a->seed, 2u /* kRngDisturbance */, a->iteration, sample, "
+          "rollout, static_cast<unsigned>(k));\n"
+          "    {}::sample({}, rng, NX, w);\n",
+          c.disturbance.noise.descriptor().device_type, param(c.disturbance.noise));
+    else
+      s += "    const float* wk = a->w + k * a->w_step_stride;\n"
+           "    for (int j = 0; j < NX; ++j) w[j] = load_lanes(wk + j, NX, a->n);\n";
     if (dyn.has_custom_disturbed_step)
       s += fmt::format("    {}::disturbed_step({}, x, u, w, g, a->dt, xn);\n", dtype, pd);
     else
@@ -177,6 +207,7 @@ inline void store_lanes(LaneF v, float* p, int n) {
          "  store_lanes(L, a->L, a->n);\n  store_lanes(peak, a->peak, a->n);\n";
   }
   s += "}\n";
+  s += fmt::format("extern \"C\" const int ramppi_fused_noise = {};\n", fuse_noise ? 1 : 0);
   out.source = std::move(s);
   return out;
 }

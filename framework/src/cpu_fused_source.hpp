@@ -18,7 +18,8 @@ struct FusedCpuSource {
   std::string plugins;              // the fused plugins' names, for messages
 };
 
-FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c);
+// fuse_noise: the noise plugin's math also in the lanes (else its batch entry point fills w).
+FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_noise);
 
 // The embedded header texts (name, text): hd.hpp, world.hpp, integrators.hpp, lane_types.hpp,
 // cpu_fused_abi.hpp (generated at build time by embed_fused_headers.cmake).

@@ -4,12 +4,14 @@
 // also the CUDA parity test's) and an out-of-tree plugin with its own disturbed step; the fused
 // results for 1 and 2 threads; and the fallback of a plugin without source text.
 //
-// Tolerances (stated in docs/benchmarks.md): the sampled controls are the same bits (the
-// exploration noise is drawn as before); the lanes round arithmetic as the scalar code does
-// (no contraction to FMA) and differ only in sin / cos / atan (lane_types.hpp's polynomials,
-// a few ulp from glibc's). Per-sample costs S and risk values rho then agree within 1e-4
-// relative (plus 1e-4 absolute) except where a sample sits on a discontinuity of a cost (the
-// obstacle indicator, the boundary's max(0, .)): at most 1 % of the samples may differ more.
+// Tolerances (stated in docs/benchmarks.md): the random bits are the same; the lanes round
+// arithmetic as the scalar code does (no contraction to FMA) and differ only in sin, cos, atan
+// and log (lane_types.hpp's polynomials, a few ulp from glibc's), which enter the exploration
+// normals, the disturbances and the dynamics. Measured on these configs: sampled controls within
+// 1e-6, per-sample costs S and risk values rho within 6e-7 relative. Asserted: controls within
+// 1e-5; S and rho within 1e-5 relative (1e-5 absolute below 1) for at least 99 % of the samples
+// (a sample on a discontinuity of a cost, the obstacle indicator, may flip), the control u0
+// within 1e-4.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -41,14 +43,14 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 
-// Fraction of entries further apart than 1e-4 (relative, 1e-4 absolute); the largest difference.
+// Fraction of entries further apart than 1e-5 (relative, 1e-5 absolute); the largest difference.
 std::pair<double, float> spread(const std::vector<float>& a, const std::vector<float>& b) {
   int far = 0;
   float worst = 0;
   for (size_t i = 0; i < a.size(); ++i) {
     const float r = rel(a[i], b[i]);
     worst = std::max(worst, r);
-    far += r > 1e-4f;
+    far += r > 1e-5f;
   }
   return {a.empty() ? 0.0 : static_cast<double>(far) / a.size(), worst};
 }
@@ -76,21 +78,26 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     CHECK(same_bits(d1.cost, d2.cost));
     CHECK(same_bits(d1.risk, d2.risk));
     CHECK(same_bits(u1, u2));
-    // Scalar reference: the samples are the same bits, S and rho within the tolerances.
-    CHECK(same_bits(d1.controls, dr.controls));
+    // Scalar reference: the samples, S and rho within the tolerances.
+    REQUIRE(d1.controls.size() == dr.controls.size());
+    float worst_u = 0;
+    for (size_t i = 0; i < dr.controls.size(); ++i)
+      worst_u = std::max(worst_u, std::abs(d1.controls[i] - dr.controls[i]));
+    CHECK(worst_u <= 1e-5f);
     const auto [far_s, worst_s] = spread(d1.cost, dr.cost);
     const auto [far_r, worst_r] = spread(d1.risk, dr.risk);
-    MESSAGE(name << ": S beyond 1e-4 " << far_s << " (max rel " << worst_s << "), rho beyond 1e-4 "
-                 << far_r << " (max rel " << worst_r << ")");
+    MESSAGE(name << ": controls max diff " << worst_u << "; S beyond 1e-5 " << far_s << " (max rel "
+                 << worst_s << "), rho beyond 1e-5 " << far_r << " (max rel " << worst_r << ")");
     CHECK(far_s <= 0.01);
     CHECK(far_r <= 0.01);
-    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 2e-2f);
+    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
   }
 }
 
-TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step, bit for bit") {
-  // multiplicative.cpp is pure arithmetic (no special function), so the lanes give the scalar
-  // path's bits exactly: S, rho and the control.
+TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step") {
+  // tests/framework/fixtures/multiplicative.cpp, built against the SDK only and loaded from its
+  // own folder: its math (and the Gaussian noise's) runs in the lanes; 3 iterations against the
+  // scalar path.
   for (const auto& [name, text] : ramppi::test::cuda_configs()) {
     if (name != "custom_disturbed_step") continue;
     ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
@@ -100,9 +107,9 @@ TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step, bi
     for (int it = 0; it < 3; ++it) {
       const auto u_ref = ref.compute(x);
       const auto u = fused.compute(x);
-      CHECK(same_bits(u, u_ref));
-      CHECK(same_bits(fused.diagnostics().cost, ref.diagnostics().cost));
-      CHECK(same_bits(fused.diagnostics().risk, ref.diagnostics().risk));
+      CHECK(std::abs(u[0] - u_ref[0]) <= 1e-4f);
+      CHECK(spread(fused.diagnostics().cost, ref.diagnostics().cost).second <= 1e-5f);
+      CHECK(spread(fused.diagnostics().risk, ref.diagnostics().risk).second <= 1e-5f);
       x[0] += 0.05f;
     }
   }

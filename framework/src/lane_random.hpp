@@ -1,0 +1,133 @@
+// Philox4x32-10 and the SDK's uniform / normal draws for 8 streams at once, one per SIMD lane,
+// for the CPU backend's fused kernels (pasted into their source after lane_types.hpp). The
+// random bits are philox.hpp's exactly (integer operations); normal() uses lane_types.hpp's
+// logf and sincosf, so normals agree with the scalar RngStream::normal() to a few ulp.
+#pragma once
+
+namespace ramppi {
+
+typedef unsigned LaneVu __attribute__((vector_size(32)));
+typedef unsigned long long LaneVu64 __attribute__((vector_size(64)));
+
+// hi, lo of a * b for each lane.
+inline void lane_mulhilo(unsigned a, LaneVu b, LaneVu& hi, LaneVu& lo) {
+  const LaneVu64 p = __builtin_convertvector(b, LaneVu64) * static_cast<unsigned long long>(a);
+  hi = __builtin_convertvector(p >> 32, LaneVu);
+  lo = b * a;
+}
+
+// One Philox4x32-10 block per lane (philox4x32_10).
+inline void lane_philox(LaneVu c[4], unsigned k0, unsigned k1) {
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      k0 += 0x9E3779B9u;
+      k1 += 0xBB67AE85u;
+    }
+    LaneVu hi0, lo0, hi1, lo1;
+    lane_mulhilo(0xD2511F53u, c[0], hi0, lo0);
+    lane_mulhilo(0xCD9E8D57u, c[2], hi1, lo1);
+    const LaneVu n0 = hi1 ^ c[1] ^ k0, n2 = hi0 ^ c[3] ^ k1;
+    c[0] = n0;
+    c[1] = lo1;
+    c[2] = n2;
+    c[3] = lo0;
+  }
+}
+
+// RngStream::uniform() of one word per lane.
+inline LaneF lane_uniform(LaneVu w) {
+  const LaneVf f = __builtin_convertvector(reinterpret_cast<LaneVi>(w >> 8), LaneVf);
+  return (LaneF(f) + 0.5f) * (1.0f / 16777216.0f);
+}
+
+// RngStream::normal()'s Box-Muller pair from two words: r cos t (the first draw), r sin t (the
+// spare).
+inline void lane_box_muller(LaneVu w1, LaneVu w2, LaneF* first, LaneF* second) {
+  const LaneF u1 = lane_uniform(w1), u2 = lane_uniform(w2);
+  const LaneF r = sqrtf(-2.0f * logf(u1));
+  const LaneF t = 2.0f * kPi * u2;
+  LaneF st, ct;
+  sincosf(t, &st, &ct);
+  *first = r * ct;
+  *second = r * st;
+}
+
+// philox.hpp's stream key.
+inline void lane_stream_key(unsigned long long seed, unsigned purpose, unsigned& k0, unsigned& k1) {
+  k0 = static_cast<unsigned>(seed);
+  k1 = static_cast<unsigned>(seed >> 32) ^ (purpose * 0x85EBCA6Bu);
+}
+
+// The normals z[0..dim) of step `step` of 8 streams (seed, purpose, iteration, sample, rollout)
+// whose sample (or rollout) index differs per lane: RngStream(...).normal() dim times.
+inline void lane_step_normals(unsigned k0, unsigned k1, unsigned iteration, LaneVu sample,
+                              LaneVu rollout, unsigned step, int dim, LaneF* z) {
+  for (int b = 0; 4 * b < 2 * ((dim + 1) / 2); ++b) {
+    LaneVu c[4] = {LaneVu{} + ((step << 8) + static_cast<unsigned>(b)), rollout, sample,
+                   LaneVu{} + iteration};
+    lane_philox(c, k0, k1);
+    for (int h = 0; h < 2; ++h) {
+      const int p = 2 * b + h;  // pair p: normals 2p, 2p + 1
+      if (2 * p >= dim) break;
+      LaneF a, s;
+      lane_box_muller(c[2 * h], c[2 * h + 1], &a, &s);
+      z[2 * p] = a;
+      if (2 * p + 1 < dim) z[2 * p + 1] = s;
+    }
+  }
+}
+
+// philox.hpp's RngStream for 8 streams that differ in their rollout (or sample) index, for
+// noise plugins compiled in lanes: every lane draws the same number of words (a plugin whose
+// draws depend on the values, e.g. a rejection loop, does not compile in lanes and is called
+// per batch instead).
+struct RngStream {
+  unsigned k0, k1;
+  unsigned c0;  // step << 8 | block
+  LaneVu c1, c2;
+  unsigned c3;
+  LaneVu buf[4];
+  int pos = 4;
+  int has_spare = 0;
+  LaneF spare;
+
+  RngStream(unsigned long long seed, unsigned purpose, unsigned iteration, LaneVu sample,
+            LaneVu rollout, unsigned step)
+      : c0(step << 8), c1(rollout), c2(sample), c3(iteration) {
+    lane_stream_key(seed, purpose, k0, k1);
+  }
+
+  LaneVu next_u32() {
+    if (pos == 4) {
+      buf[0] = LaneVu{} + c0;
+      buf[1] = c1;
+      buf[2] = c2;
+      buf[3] = LaneVu{} + c3;
+      lane_philox(buf, k0, k1);
+      c0 += 1u;
+      pos = 0;
+    }
+    return buf[pos++];
+  }
+  LaneF uniform() { return lane_uniform(next_u32()); }
+  LaneF normal() {
+    if (has_spare) {
+      has_spare = 0;
+      return spare;
+    }
+    const LaneVu w1 = next_u32();
+    const LaneVu w2 = next_u32();
+    LaneF first;
+    lane_box_muller(w1, w2, &first, &spare);
+    has_spare = 1;
+    return first;
+  }
+};
+
+// The lane forms of distributions.hpp's draws that need no value-dependent control flow.
+inline float per_component(const float* v, int n, int i) { return n == 1 ? v[0] : v[i]; }
+inline LaneF uniform_draw(RngStream& rng, float lo, float hi) {
+  return fminf(fmaxf(lo + (hi - lo) * rng.uniform(), LaneF(lo)), LaneF(hi));
+}
+
+}  // namespace ramppi
