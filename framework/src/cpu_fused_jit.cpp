@@ -74,7 +74,7 @@ std::string compiler_identity(const std::string& compiler) {
 const char* fused_compile_flags() {
   // -ffp-contract=off: no fused multiply-adds, so the arithmetic rounds as the scalar path's
   // does and the lanes differ from it only in the special functions (lane_types.hpp).
-  return "-std=c++17 -O2 -march=native -fPIC -shared -fno-math-errno -ffp-contract=off "
+  return "-std=c++17 -O3 -march=native -fPIC -shared -fno-math-errno -ffp-contract=off "
          "-fno-exceptions -w";
 }
 
@@ -130,7 +130,7 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
       fs::remove(tmp, ec);
       return r;
     }
-    fs::remove(src, ec);
+    fs::rename(src, fs::path(lib).replace_extension(".cpp"), ec);  // kept: what was compiled
     fs::rename(tmp, lib, ec);  // atomic: a concurrent compile of the same key gives the same file
     if (ec) {
       r.error = fmt::format("cannot move the compiled kernels to {}: {}", lib.string(),

@@ -11,8 +11,17 @@ typedef unsigned long long LaneVu64 __attribute__((vector_size(64)));
 
 // hi, lo of a * b for each lane.
 inline void lane_mulhilo(unsigned a, LaneVu b, LaneVu& hi, LaneVu& lo) {
+#if defined(__AVX2__)
+  // 32 x 32 -> 64 products of the even lanes and of the odd lanes (moved down), then the high
+  // words of both interleaved back.
+  const __m256i bb = reinterpret_cast<__m256i>(b), aa = _mm256_set1_epi32(static_cast<int>(a));
+  const __m256i even = _mm256_mul_epu32(bb, aa);
+  const __m256i odd = _mm256_mul_epu32(_mm256_srli_epi64(bb, 32), aa);
+  hi = reinterpret_cast<LaneVu>(_mm256_blend_epi32(_mm256_srli_epi64(even, 32), odd, 0xAA));
+#else
   const LaneVu64 p = __builtin_convertvector(b, LaneVu64) * static_cast<unsigned long long>(a);
   hi = __builtin_convertvector(p >> 32, LaneVu);
+#endif
   lo = b * a;
 }
 

@@ -14,6 +14,9 @@
 // sin, cos, atan, tan, exp and log are this file's own polynomials (Cephes' single-precision
 // coefficients; a few ulp from glibc's, docs/benchmarks.md gives the measured agreement).
 #pragma once
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 namespace ramppi {
 
@@ -104,9 +107,13 @@ inline LaneF to_float(LaneI i) { return LaneF(__builtin_convertvector(i.v, LaneV
 
 // p[i] for each lane's i (read-only data: the track grid).
 inline LaneF gather(const float* p, LaneI i) {
+#if defined(__AVX2__)
+  return LaneF(reinterpret_cast<LaneVf>(_mm256_i32gather_ps(p, reinterpret_cast<__m256i>(i.v), 4)));
+#else
   LaneVf r;
   for (int l = 0; l < kLanes; ++l) r[l] = p[i.v[l]];
   return LaneF(r);
+#endif
 }
 
 inline LaneF fabsf(LaneF x) {
