@@ -183,6 +183,7 @@ class CpuBackend final : public Backend {
       const auto& st = c_.settings;
       FusedNominalArgs a{};
       a.params = fused_params_.data();
+      a.weights = fused_weights_.data();
       a.ctx = &ctx_;
       a.u_stride = ustride;
       a.seed = st.seed;
@@ -253,6 +254,7 @@ class CpuBackend final : public Backend {
                      c_.disturbance.noise, "sample");
       FusedRiskArgs a{};
       a.params = fused_params_.data();
+      a.weights = fused_weights_.data();
       a.ctx = &ctx_;
       a.U = U;
       a.seed = c_.settings.seed;
@@ -374,6 +376,7 @@ class CpuBackend final : public Backend {
         if (r.error.empty()) {
           fused_ = std::move(r.kernels);
           fused_params_ = src.params;
+          fused_weights_ = src.weights;
           if (!why_noise.empty())
             std::fprintf(stderr,
                          "ramppi: %s: controller.cpu.kernels = \"fused\": the noise plugin '%s' "
@@ -401,6 +404,7 @@ class CpuBackend final : public Backend {
   std::vector<Scratch> scratch_;
   detail::FusedKernels fused_;
   std::vector<const void*> fused_params_;
+  std::vector<float> fused_weights_;
   World world_{};
   CostContext ctx_{};
   unsigned iteration_ = 0;

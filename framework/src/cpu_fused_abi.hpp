@@ -15,6 +15,7 @@ constexpr int kFusedLanes = 8;  // rollouts per call: lane_types.hpp's kLanes
 // from x0 = ctx->x0.
 struct FusedNominalArgs {
   const void* const* params;  // each fused plugin instance's Params, in the generator's order
+  const float* weights;       // each cost term's weight, likewise
   const CostContext* ctx;
   int n;     // rollouts in this call, 1..8
   float* U;  // out: sample 0's controls [K][nu]; sample i at U + i * u_stride
@@ -40,6 +41,7 @@ struct FusedNominalArgs {
 // the noise plugin does not compile in lanes, FusedKernels::noise false) beforehand into w.
 struct FusedRiskArgs {
   const void* const* params;
+  const float* weights;
   const CostContext* ctx;
   int n;                    // rollouts in this call, 1..8
   const float* U;           // the sample's controls [K][nu]

@@ -40,8 +40,6 @@ std::pair<size_t, size_t> params_block(const std::string& s) {
   return {b, semi + 1};
 }
 
-std::string weight(float w) { return fmt::format("{:#.9g}f", w); }
-
 }  // namespace
 
 FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_noise) {
@@ -96,7 +94,9 @@ FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_no
 
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   const int nx = dyn.state_dim, nu = dyn.control_dim;
-  std::string s = "// ramppi CPU fused lane kernels, generated from " + c.source.string() + "\n";
+  // Nothing of the config's values is in the source (parameters and weights are passed at run
+  // time), so configs that differ only in values share one compiled library.
+  std::string s = "// ramppi CPU fused lane kernels\n";
   s += header("hd.hpp") + header("world.hpp") + header("lane_types.hpp") +
        header("lane_random.hpp");
   s += "#define float ramppi::LaneF\n" + header("integrators.hpp") + "#undef float\n";
@@ -118,6 +118,11 @@ inline void store_lanes(LaneF v, float* p, int n) {
 }
 }  // namespace
 )";
+  // Cost weights, in the order of out.weights.
+  auto weight_index = [&](float w) {
+    out.weights.push_back(w);
+    return out.weights.size() - 1;
+  };
   // Parameter references, in the order of out.params.
   auto param = [&](const PluginInstance& p) {
     const int i = static_cast<int>(out.params.size());
@@ -130,8 +135,9 @@ inline void store_lanes(LaneF v, float* p, int n) {
   auto cost_terms = [&](const std::vector<CostTerm>& terms, const char* acc, const char* u) {
     std::string b;
     for (const CostTerm& t : terms)
-      b += fmt::format("    {} += {} * {}::cost({}, ctx, x, {}, k);\n", acc, weight(t.weight),
-                       t.plugin.descriptor().device_type, param(t.plugin), u);
+      b += fmt::format("    {} += a->weights[{}] * {}::cost({}, ctx, x, {}, k);\n", acc,
+                       weight_index(t.weight), t.plugin.descriptor().device_type, param(t.plugin),
+                       u);
     return b;
   };
   // Nominal rollouts: the same order of operations as the per-call path (cpu_backend.cpp).

@@ -15,6 +15,7 @@ struct FusedCpuSource {
   std::string source;               // empty when the config cannot be fused
   std::string why_not;              // then: which plugin, and why
   std::vector<const void*> params;  // FusedNominalArgs::params, in the source's order
+  std::vector<float> weights;       // FusedNominalArgs::weights, likewise
   std::string plugins;              // the fused plugins' names, for messages
 };
 
