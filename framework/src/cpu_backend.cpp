@@ -36,6 +36,16 @@ namespace {
 
 constexpr int kChunk = 16;
 
+// acc[i] += w u[i] (line 23's weighted sum), compiled for AVX2 and for baseline x86-64 and
+// picked when the library loads: the same bits either way (a product and a sum, each rounded
+// once; no FMA).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void add_weighted(double* acc, const float* u, double w, int n) {
+  for (int i = 0; i < n; ++i) acc[i] += w * static_cast<double>(u[i]);
+}
+
 struct Scratch {
   std::vector<float> x, xn;                       // nominal: [kChunk][nx]
   std::vector<float> z;                           // one sample's exploration normals: [K][nu]
@@ -65,6 +75,7 @@ class CpuBackend final : public Backend {
     St_.resize(M_);
     w_.resize(M_);
     Vplus_ = V_;
+    acc_.resize(static_cast<size_t>(K_) * nu_);
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) {
       s.x.resize(kChunk * nx_);
@@ -339,14 +350,14 @@ class CpuBackend final : public Backend {
         w_[m] = static_cast<float>(w);
         total += w;
       }
-      std::vector<double> acc(K_ * nu_, 0.0);
+      std::fill(acc_.begin(), acc_.end(), 0.0);  // allocated once: no allocation per iteration
       for (int m = 0; m < M_; ++m) {
         w_[m] = static_cast<float>(w_[m] / total);
         if (w_[m] == 0.f) continue;
-        const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
-        for (int i = 0; i < K_ * nu_; ++i) acc[i] += static_cast<double>(w_[m]) * U[i];
+        add_weighted(acc_.data(), U_.data() + static_cast<size_t>(m) * K_ * nu_,
+                     static_cast<double>(w_[m]), K_ * nu_);
       }
-      for (int i = 0; i < K_ * nu_; ++i) Vplus_[i] = static_cast<float>(acc[i]);
+      for (int i = 0; i < K_ * nu_; ++i) Vplus_[i] = static_cast<float>(acc_[i]);
     }
     for (int j = 0; j < nu_; ++j)
       u0[j] = clampf(Vplus_[j], c_.settings.u_min[j], c_.settings.u_max[j]);
@@ -401,6 +412,7 @@ class CpuBackend final : public Backend {
   detail::ThreadPool pool_;
   std::vector<float> chol_, sigma_inv_;
   std::vector<float> V_, Vplus_, U_, S_, rho_, St_, w_;
+  std::vector<double> acc_;  // the update's sum over samples, [K][nu]
   std::vector<Scratch> scratch_;
   detail::FusedKernels fused_;
   std::vector<const void*> fused_params_;
