@@ -91,6 +91,12 @@ int main(int argc, char** argv) {
                   "Also print the last iteration's risk filter: samples penalised, rho quantiles, "
                   "effective sample size of the weights");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
+  bench
+      ->add_option("--cpu-kernels", bo.cpu_kernels,
+                   "Compare CPU kernels in one run: a row per controller.cpu.kernels value "
+                   "(scalar, lanes, fused), iterations interleaved, ratios to the first")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"scalar", "lanes", "fused"}));
   bench->add_option(
       "--samples-csv", bo.samples_csv,
       "Also write the last iteration's samples to this CSV file: S, rho, S~ and weight per sample");

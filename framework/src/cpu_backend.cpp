@@ -6,10 +6,23 @@
 // Every random number comes from Philox keyed by (seed, purpose, iteration, m, n, k), and
 // every reduction over samples runs serially in sample order, so results are bit-identical
 // for any thread count.
+//
+// With [controller.cpu] kernels = "fused", the dynamics and the costs of 8 rollouts run at once
+// in SIMD lanes, in one generated function per stage (cpu_fused_source.cpp, compiled at run time
+// and cached, cpu_fused_jit.cpp): the nominal rollouts of 8 samples, the disturbed rollouts of
+// one sample 8 at a time. Lanes are fixed groups of sample (or rollout) indices, so results do
+// not depend on the thread count either. A config whose plugins cannot be fused runs the
+// per-call path, with one warning saying why.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
+#include <fmt/format.h>
+
+#include "cpu_fused_jit.hpp"
+#include "cpu_fused_source.hpp"
+#include "cpu_lanes.hpp"
 #include "ramppi/controller.hpp"
 #include "ramppi/pipeline_plan.hpp"
 #include "ramppi/plugin_host.hpp"
@@ -23,10 +36,22 @@ namespace {
 
 constexpr int kChunk = 16;
 
+// acc[i] += w u[i] (line 23's weighted sum), compiled for AVX2 and for baseline x86-64 and
+// picked when the library loads: the same bits either way (a product and a sum, each rounded
+// once; no FMA).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void add_weighted(double* acc, const float* u, double w, int n) {
+  for (int i = 0; i < n; ++i) acc[i] += w * static_cast<double>(u[i]);
+}
+
 struct Scratch {
-  std::vector<float> x, xn;             // nominal: [kChunk][nx]
-  std::vector<float> rx, rxn, w;        // risk rollouts: [N][nx]
+  std::vector<float> x, xn;                       // nominal: [kChunk][nx]
+  std::vector<float> z;                           // one sample's exploration normals: [K][nu]
+  std::vector<float> rx, rxn, w;                  // risk rollouts: [N][nx]
   std::vector<float> step_cost, L, peak, sorted;  // [N]
+  std::vector<float> wk;                          // fused: the disturbances of all steps [K][N][nx]
 };
 
 class CpuBackend final : public Backend {
@@ -50,9 +75,11 @@ class CpuBackend final : public Backend {
     St_.resize(M_);
     w_.resize(M_);
     Vplus_ = V_;
+    acc_.resize(static_cast<size_t>(K_) * nu_);
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) {
       s.x.resize(kChunk * nx_);
+      s.z.resize(static_cast<size_t>(K_) * nu_);
       s.xn.resize(kChunk * nx_);
       s.rx.resize(static_cast<size_t>(N_) * nx_);
       s.rxn.resize(static_cast<size_t>(N_) * nx_);
@@ -63,9 +90,27 @@ class CpuBackend final : public Backend {
       s.sorted.resize(N_);
     }
     world_ = c.world ? c.world->view() : World{};
+    if (c.settings.cpu.kernels == CpuKernels::fused) load_fused();
+    if (fused_.nominal && !fused_.noise)
+      for (auto& s : scratch_) s.wk.resize(static_cast<size_t>(K_) * N_ * nx_);
   }
 
   std::string name() const override { return "cpu"; }
+
+  std::string info() const override {
+    const char* k[] = {"lanes", "scalar", "fused"};
+    std::string s = fmt::format("cpu, kernels {}, {} threads",
+                                k[static_cast<int>(c_.settings.cpu.kernels)], pool_.size());
+    if (c_.settings.cpu.kernels == CpuKernels::fused)
+      s += fused_.nominal
+               ? fmt::format(" (lane kernels {}: {})",
+                             fused_.from_cache
+                                 ? "from the cache"
+                                 : fmt::format("compiled in {:.0f} ms", fused_.compile_ms),
+                             fused_.file)
+               : " (not fused: the per-call lanes path)";
+    return s;
+  }
 
   void reset(std::span<const float> v) override { std::copy(v.begin(), v.end(), V_.begin()); }
   std::vector<float> mean_sequence() const override { return V_; }
@@ -81,13 +126,13 @@ class CpuBackend final : public Backend {
     pool_.run(chunks, [&](int chunk, int worker) {
       const int m0 = chunk * kChunk, m1 = std::min(M_, m0 + kChunk);
       Scratch& s = scratch_[worker];
-      for (int m = m0; m < m1; ++m) sample_controls(m);
+      if (!fused_.nominal)  // the fused kernel draws the samples itself
+        for (int m = m0; m < m1; ++m) sample_controls(m, s.z.data());
       rollout(m0, m1, s);
       for (int m = m0; m < m1; ++m) {
         rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
-        St_[m] = finite_or_inf(N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound,
-                                                        c_.risk.penalty)
-                                      : S_[m]);
+        St_[m] = finite_or_inf(
+            N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound, c_.risk.penalty) : S_[m]);
       }
     });
     update(u0);
@@ -115,14 +160,22 @@ class CpuBackend final : public Backend {
  private:
   // Lines 4-9: eps^m_k = chol(Sigma) z, u = v + eps (first (1 - eta) M samples) or eps,
   // clamped to the control limits.
-  void sample_controls(int m) {
+  // zs: [K][nu] scratch for the standard normals (the same bits from either kernel).
+  void sample_controls(int m, float* zs) {
     const auto& s = c_.settings;
     float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
-    float z[kMaxControlDim], eps[kMaxControlDim] = {0};
+    float eps[kMaxControlDim] = {0};
     const bool integrated = s.exploration == Exploration::integrated;
+    if (s.cpu.kernels != CpuKernels::scalar) {
+      detail::stream_normals(s.seed, kRngExploration, iteration_, m, 0, K_, nu_, zs);
+    } else {
+      for (int k = 0; k < K_; ++k) {
+        RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
+        for (int j = 0; j < nu_; ++j) zs[k * nu_ + j] = rng.normal();
+      }
+    }
     for (int k = 0; k < K_; ++k) {
-      RngStream rng(s.seed, kRngExploration, iteration_, m, 0, k);
-      for (int j = 0; j < nu_; ++j) z[j] = rng.normal();
+      const float* z = zs + k * nu_;
       for (int i = 0; i < nu_; ++i) {
         float e = 0;
         for (int j = 0; j <= i; ++j) e += chol_[i * nu_ + j] * z[j];
@@ -137,6 +190,34 @@ class CpuBackend final : public Backend {
   void rollout(int m0, int m1, Scratch& s) {
     const int n = m1 - m0;
     const int ustride = K_ * nu_;
+    if (fused_.nominal) {
+      const auto& st = c_.settings;
+      FusedNominalArgs a{};
+      a.params = fused_params_.data();
+      a.weights = fused_weights_.data();
+      a.ctx = &ctx_;
+      a.u_stride = ustride;
+      a.seed = st.seed;
+      a.iteration = iteration_;
+      a.with_mean = with_mean_;
+      a.integrated = st.exploration == Exploration::integrated;
+      a.chol = chol_.data();
+      a.u_min = st.u_min.data();
+      a.u_max = st.u_max.data();
+      a.V = V_.data();
+      a.sigma_inv = sigma_inv_.data();
+      a.gamma = st.gamma;
+      a.K = K_;
+      a.dt = st.dt_s;
+      for (int g = m0; g < m1; g += kFusedLanes) {
+        a.n = std::min(kFusedLanes, m1 - g);
+        a.sample0 = g;
+        a.U = U_.data() + static_cast<size_t>(g) * ustride;
+        a.S = S_.data() + g;
+        fused_.nominal(&a);
+      }
+      return;
+    }
     const auto& dyn = *c_.dynamics.descriptor().dynamics;
     for (int i = 0; i < n; ++i) std::copy(ctx_.x0, ctx_.x0 + nx_, s.x.data() + i * nx_);
     float* cost = s.step_cost.data();
@@ -145,9 +226,8 @@ class CpuBackend final : public Backend {
     for (int k = 0; k < K_; ++k) {
       const float* u = U_.data() + static_cast<size_t>(m0) * ustride + k * nu_;
       for (const CostTerm& t : c_.running)
-        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n,
-                                                            s.x.data(), u, ustride, k, t.weight,
-                                                            cost),
+        check_status(t.plugin.descriptor().cost->accumulate(t.plugin.params(), &ctx_, n, s.x.data(),
+                                                            u, ustride, k, t.weight, cost),
                      t.plugin, "accumulate (running cost)");
       if (gamma != 0.f) {
         const float* v = V_.data() + k * nu_;
@@ -176,6 +256,41 @@ class CpuBackend final : public Backend {
   float risk_of(int m, Scratch& s) {
     const int N = N_;
     const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    const auto& noise = *c_.disturbance.noise.descriptor().noise;
+    if (fused_.risk) {
+      const int stride = N * nx_;
+      for (int k = 0; k < K_ && !fused_.noise; ++k)
+        check_status(noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed,
+                                  kRngDisturbance, iteration_, m, 0, k, s.wk.data() + k * stride),
+                     c_.disturbance.noise, "sample");
+      FusedRiskArgs a{};
+      a.params = fused_params_.data();
+      a.weights = fused_weights_.data();
+      a.ctx = &ctx_;
+      a.U = U;
+      a.seed = c_.settings.seed;
+      a.iteration = iteration_;
+      a.sample = m;
+      a.w_step_stride = stride;
+      a.g = c_.disturbance.scale.data();
+      a.K = K_;
+      a.dt = c_.settings.dt_s;
+      for (int g = 0; g < N; g += kFusedLanes) {
+        a.n = std::min(kFusedLanes, N - g);
+        a.rollout0 = g;
+        a.w = s.wk.data() + g * nx_;
+        a.L = s.L.data() + g;
+        a.peak = s.peak.data() + g;
+        fused_.risk(&a);
+      }
+    } else {
+      risk_rollouts_per_call(m, U, s);
+    }
+    return risk_from_losses(s);
+  }
+
+  void risk_rollouts_per_call(int m, const float* U, Scratch& s) {
+    const int N = N_;
     const auto& dyn = *c_.dynamics.descriptor().dynamics;
     const auto& noise = *c_.disturbance.noise.descriptor().noise;
     for (int n = 0; n < N; ++n) std::copy(ctx_.x0, ctx_.x0 + nx_, s.rx.data() + n * nx_);
@@ -197,11 +312,15 @@ class CpuBackend final : public Backend {
                                 kRngDisturbance, iteration_, m, 0, k, s.w.data()),
                    c_.disturbance.noise, "sample");
       check_status(dyn.disturbed_step(c_.dynamics.params(), N, s.rx.data(), u, 0, s.w.data(),
-                                      c_.disturbance.scale.data(), c_.settings.dt_s,
-                                      s.rxn.data()),
+                                      c_.disturbance.scale.data(), c_.settings.dt_s, s.rxn.data()),
                    c_.dynamics, "disturbed_step");
       std::swap(s.rx, s.rxn);
     }
+  }
+
+  // Lines 18-21: variance scaling with B, then the risk plugin's rho_m.
+  float risk_from_losses(Scratch& s) {
+    const int N = N_;
     double sum = 0;
     for (int n = 0; n < N; ++n) sum += s.L[n];
     const float mean = static_cast<float>(sum / N);
@@ -231,14 +350,14 @@ class CpuBackend final : public Backend {
         w_[m] = static_cast<float>(w);
         total += w;
       }
-      std::vector<double> acc(K_ * nu_, 0.0);
+      std::fill(acc_.begin(), acc_.end(), 0.0);  // allocated once: no allocation per iteration
       for (int m = 0; m < M_; ++m) {
         w_[m] = static_cast<float>(w_[m] / total);
         if (w_[m] == 0.f) continue;
-        const float* U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
-        for (int i = 0; i < K_ * nu_; ++i) acc[i] += static_cast<double>(w_[m]) * U[i];
+        add_weighted(acc_.data(), U_.data() + static_cast<size_t>(m) * K_ * nu_,
+                     static_cast<double>(w_[m]), K_ * nu_);
       }
-      for (int i = 0; i < K_ * nu_; ++i) Vplus_[i] = static_cast<float>(acc[i]);
+      for (int i = 0; i < K_ * nu_; ++i) Vplus_[i] = static_cast<float>(acc_[i]);
     }
     for (int j = 0; j < nu_; ++j)
       u0[j] = clampf(Vplus_[j], c_.settings.u_min[j], c_.settings.u_max[j]);
@@ -251,13 +370,53 @@ class CpuBackend final : public Backend {
     }
   }
 
+  // kernels = "fused": generate and compile (or find in the cache) the lane kernels; when the
+  // config cannot be fused, say why once and keep the per-call path.
+  void load_fused() {
+    // First with the noise plugin's math in the lanes too; if that does not compile (a
+    // value-dependent draw, no source text), with the noise drawn per batch beforehand.
+    std::string why_noise, why;
+    for (const bool with_noise : {true, false}) {
+      if (!with_noise && (N_ == 0 || why.empty())) break;
+      const detail::FusedCpuSource src = detail::generate_fused_cpu_source(c_, with_noise);
+      why = src.why_not;
+      if (why.empty()) {
+        detail::FusedCompileResult r = detail::compile_fused_kernels(src.source,
+                                                                     c_.settings.cpu.compiler,
+                                                                     c_.settings.cpu.extra_flags);
+        if (r.error.empty()) {
+          fused_ = std::move(r.kernels);
+          fused_params_ = src.params;
+          fused_weights_ = src.weights;
+          if (!why_noise.empty())
+            std::fprintf(stderr,
+                         "ramppi: %s: controller.cpu.kernels = \"fused\": the noise plugin '%s' "
+                         "does not run in SIMD lanes (%s); it is called per batch\n",
+                         c_.source.string().c_str(), c_.disturbance.noise.name().c_str(),
+                         why_noise.substr(0, why_noise.find('\n')).c_str());
+          return;
+        }
+        why = r.error;
+      }
+      if (with_noise) why_noise = why;
+    }
+    std::fprintf(stderr,
+                 "ramppi: %s: controller.cpu.kernels = \"fused\": %s; the CPU backend runs the "
+                 "per-call lane kernels instead\n",
+                 c_.source.string().c_str(), why.c_str());
+  }
+
   const ControllerConfig& c_;
   int M_, N_, K_, nx_, nu_;
   int with_mean_ = 0;
   detail::ThreadPool pool_;
   std::vector<float> chol_, sigma_inv_;
   std::vector<float> V_, Vplus_, U_, S_, rho_, St_, w_;
+  std::vector<double> acc_;  // the update's sum over samples, [K][nu]
   std::vector<Scratch> scratch_;
+  detail::FusedKernels fused_;
+  std::vector<const void*> fused_params_;
+  std::vector<float> fused_weights_;
   World world_{};
   CostContext ctx_{};
   unsigned iteration_ = 0;

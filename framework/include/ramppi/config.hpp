@@ -5,6 +5,7 @@
 //   [controller]  samples (M), rollouts (N), horizon (K), dt_s, lambda, gamma, eta, seed,
 //                 control_std | control_cov, u_min, u_max, u_init, shift, backend, threads
 //   [controller.risk]  plugin, bound (C_u), penalty (A), variance_scale (B), <plugin keys>
+//   [controller.cuda], [controller.cpu]  how each backend compiles and runs its loops
 //   [dynamics]         plugin, <plugin keys>
 //   [[cost]]           plugin, weight, <plugin keys>     running cost q = sum weight * cost
 //   [[terminal_cost]]  plugin, weight, <plugin keys>     phi
@@ -40,7 +41,7 @@ enum class CudaRiskLayout { automatic, block, split };
 enum class CudaPresample { automatic, on, off };
 enum class CudaParams { baked, constant };
 struct CudaSettings {
-  bool fast_math = false;                 // --use_fast_math
+  bool fast_math = false;  // --use_fast_math
   CudaRiskLayout risk_layout = CudaRiskLayout::automatic;
   CudaPresample presample = CudaPresample::automatic;
   CudaParams params = CudaParams::baked;  // parameter values as literals, or in constant memory
@@ -50,13 +51,24 @@ struct CudaSettings {
   int device = 0;                         // the CUDA device (index among the visible ones)
 };
 
+// [controller.cpu]: how the CPU backend runs. lanes: the framework's random streams drawn many at
+// a time in SIMD lanes (the same bits as scalar, the one-stream-at-a-time reference); fused: the
+// dynamics and costs of 8 rollouts at once in SIMD lanes, one generated and compiled function
+// (cpu_fused_source.cpp; results within tolerances of scalar, docs/benchmarks.md).
+enum class CpuKernels { lanes, scalar, fused };
+struct CpuSettings {
+  CpuKernels kernels = CpuKernels::lanes;
+  std::string compiler = "g++";  // the run-time compiler of the fused kernels
+  std::string extra_flags;       // more flags for it, space-separated
+};
+
 // Algorithm 1's parameters.
 struct ControllerSettings {
   BackendKind backend = BackendKind::cpu;
-  int threads = 0;              // CPU worker threads; 0 = all hardware threads
-  int samples = 1024;           // M
-  int rollouts = 0;             // N; 0 = plain MPPI
-  int horizon = 30;             // K
+  int threads = 0;     // CPU worker threads; 0 = all hardware threads
+  int samples = 1024;  // M
+  int rollouts = 0;    // N; 0 = plain MPPI
+  int horizon = 30;    // K
   float dt_s = 0.02f;
   float lambda = 0.35f;
   float gamma = 0.0f;
@@ -65,6 +77,7 @@ struct ControllerSettings {
   bool shift = true;
   Exploration exploration = Exploration::white;
   CudaSettings cuda;
+  CpuSettings cpu;
   // Sigma_eps: control_std (diagonal, nu values) or control_cov (nu x nu row-major, symmetric
   // positive definite), exactly one; finalize_settings() fills control_cov from control_std.
   std::vector<double> control_std;
@@ -75,10 +88,10 @@ struct ControllerSettings {
 
 // The risk stage (Algorithm 1 lines 16-21).
 struct RiskSettings {
-  bool enabled = false;       // a risk plugin is named and rollouts > 0
-  float bound = 0.5f;         // C_u
-  float penalty = 10.0f;      // A
-  float variance_scale = 1.f; // B
+  bool enabled = false;        // a risk plugin is named and rollouts > 0
+  float bound = 0.5f;          // C_u
+  float penalty = 10.0f;       // A
+  float variance_scale = 1.f;  // B
 };
 
 struct CostTerm {
@@ -87,8 +100,8 @@ struct CostTerm {
 };
 
 struct DisturbanceSettings {
-  PluginInstance noise;       // w_k
-  std::vector<float> scale;   // g, per state component (the authors: DT)
+  PluginInstance noise;      // w_k
+  std::vector<float> scale;  // g, per state component (the authors: DT)
 };
 
 struct ControllerConfig {
@@ -98,7 +111,7 @@ struct ControllerConfig {
   RiskSettings risk;
   PluginInstance dynamics;
   std::vector<CostTerm> running, terminal, risk_costs;
-  PluginInstance risk_metric;    // valid when risk.enabled
+  PluginInstance risk_metric;  // valid when risk.enabled
   DisturbanceSettings disturbance;
   std::shared_ptr<WorldData> world;
 
@@ -106,12 +119,13 @@ struct ControllerConfig {
   int control_dim() const { return dynamics.descriptor().dynamics->control_dim; }
 };
 
-// The declarations of [controller], [controller.risk] and [controller.cuda].
+// The declarations of [controller], [controller.risk], [controller.cuda] and [controller.cpu].
 template <class T>
 class Settings;
 const Settings<ControllerSettings>& controller_settings();
 const Settings<RiskSettings>& risk_settings();
 const Settings<CudaSettings>& cuda_settings();
+const Settings<CpuSettings>& cpu_settings();
 
 // Derived values a config may leave out: control_cov from control_std, u_init from the limits.
 void finalize_settings(ControllerSettings& s, int control_dim);
