@@ -4,11 +4,16 @@
 Study folder (ramppi study --out DIR): results.csv, aggregate.csv, study.json, points/<id>/.
   trajectories.png   RA-MPPI (red) and MPPI (green) trajectories over the track and obstacles
                      (the paper's figure): one seed of the first RA-MPPI group and its baseline
-  collisions.png     collisions per lap (mean, 95% CI over seeds) for RA-MPPI and MPPI, per
-                     level of the study's one other axis (e.g. the disturbance type), lap time
+  collisions.png     collisions per lap (events pooled over seeds / laps, exact Poisson 95%
+                     interval; the events and laps under each bar) for RA-MPPI and MPPI, per
+                     level of the study's one other axis (e.g. the disturbance type), the ratio
+                     with its interval and whether it is significant; lap time (mean over laps,
+                     95% bootstrap interval) beside
+  ratio_heatmap.png  with two other axes (e.g. C_u x alpha): the collision ratio RA-MPPI / MPPI
+                     with its 95% interval (bold where it excludes 1), and the lap time ratio
                      beside
-  ratio_heatmap.png  with two other axes (e.g. C_u x alpha): the collision ratio RA-MPPI / MPPI,
-                     and the lap time ratio beside
+The intervals are aggregate.csv's (`ramppi study` computes them: docs/studies.md, "Statistics");
+this script only draws them.
 Run folder (ramppi run --out DIR): trajectory.png from log.csv and world.json.
 """
 import csv
@@ -33,10 +38,43 @@ def read_csv(path):
         return list(csv.DictReader(f))
 
 
-def ferr(v):
-    """A confidence half-width for an error bar (0 where there is none)."""
-    x = fnum(v)
-    return 0.0 if math.isnan(x) else x
+def yerr_of(grp, key):
+    """The asymmetric error bar [[below], [above]] of aggregate.csv's KEY, KEY_lo, KEY_hi (none
+    where the interval is missing): the interval's own ends, so a bar never reaches below 0
+    unless its interval does."""
+    v, lo, hi = fnum(grp[key]), fnum(grp[key + "_lo"]), fnum(grp[key + "_hi"])
+    if math.isnan(v) or math.isnan(lo) or math.isnan(hi):
+        return None
+    return [[max(0.0, v - lo)], [max(0.0, hi - v)]]
+
+
+def interval_text(grp, key, digits=2):
+    """"0.41 [0.25, 0.66]" from KEY, KEY_lo, KEY_hi ("inf" for an unbounded end)."""
+    def f(x):
+        return "inf" if x == math.inf else "{:.{}f}".format(x, digits)
+    v, lo, hi = (fnum_inf(grp.get(k)) for k in (key, key + "_lo", key + "_hi"))
+    if math.isnan(v):
+        return "-"
+    if math.isnan(lo) or math.isnan(hi):
+        return f(v)
+    return "{} [{}, {}]".format(f(v), f(lo), f(hi))
+
+
+def fnum_inf(v):
+    """A float, +inf kept (an unbounded interval end); NaN for anything else."""
+    try:
+        x = float(v)
+        return x if not math.isnan(x) and x != -math.inf else float("nan")
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def require_columns(agg, path):
+    need = ("collisions_per_lap_lo", "collision_events", "scored_laps", "lap_time_mean_s_lo")
+    if agg and any(k not in agg[0] for k in need):
+        raise ValueError("{} is from an older ramppi (no interval columns): aggregate it again "
+                         "(`ramppi study --collect DIR`, or ramppi.load_study(DIR) in Python)"
+                         .format(path))
 
 
 def fnum(v):
@@ -116,6 +154,7 @@ def plot_study(d):
     meta = json.load(open(os.path.join(d, "study.json")))
     axes, risk_axes = meta["axes"], set(meta["risk_axes"])
     agg = read_csv(os.path.join(d, "aggregate.csv"))
+    require_columns(agg, os.path.join(d, "aggregate.csv"))
     res = read_csv(os.path.join(d, "results.csv"))
     written = []
     ra = [g for g in agg if g["risk"] == "true"]
@@ -162,11 +201,15 @@ def plot_study(d):
         # Collisions per scored lap; per track length driven when some group completed no lap
         # (runs that stalled: their partial laps still count there).
         metric = "collisions_per_lap"
-        if any(math.isnan(fnum(g[metric + "_mean"])) for g in agg):
+        if any(math.isnan(fnum(g[metric])) for g in agg):
             metric = "collisions_per_lap_distance"
-        ratio_key = "collision_ratio" if metric == "collisions_per_lap" else "collision_distance_ratio"
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+        per_lap = metric == "collisions_per_lap"
+        ratio_key = "collision_ratio" if per_lap else "collision_distance_ratio"
+        events_key, exposure_key = ("collision_events", "scored_laps") if per_lap else \
+            ("distance_events", "scored_distance_laps")
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.4))
         w = 0.38
+        tops = []
         for k, lv in enumerate(levels):
             g = next((g for g in ra if axis is None or g[axis] == lv), None)
             if g is None or base_of(g) is None:
@@ -174,32 +217,43 @@ def plot_study(d):
             b = base_of(g)
             for off, grp, colour, name in ((-w / 2, b, MPPI_COLOUR, "MPPI"), (w / 2, g, RA_COLOUR, "RA-MPPI")):
                 lab = name if k == 0 else None
-                a1.bar(k + off, fnum(grp[metric + "_mean"]), w,
-                       yerr=ferr(grp[metric + "_ci"]), color=colour, label=lab, capsize=3)
-                if not math.isnan(fnum(grp["lap_time_mean_s_mean"])):  # no valid lap: no bar
-                    a2.bar(k + off, fnum(grp["lap_time_mean_s_mean"]), w,
-                           yerr=ferr(grp["lap_time_mean_s_ci"]), color=colour, label=lab, capsize=3)
-            ratio = fnum(g[ratio_key])
+                a1.bar(k + off, fnum(grp[metric]), w, yerr=yerr_of(grp, metric), color=colour,
+                       label=lab, capsize=3)
+                # What the bar rests on: events / laps (or track lengths), at its foot.
+                a1.annotate("{}/{:g}".format(grp[events_key], round(fnum(grp[exposure_key]), 1)),
+                            (k + off, 0), ha="center", va="bottom", fontsize=6, xytext=(0, 2),
+                            textcoords="offset points", color="white" if fnum(grp[metric]) > 0 else "black")
+                if not math.isnan(fnum(grp["lap_time_mean_s"])):  # no valid lap: no bar
+                    a2.bar(k + off, fnum(grp["lap_time_mean_s"]), w,
+                           yerr=yerr_of(grp, "lap_time_mean_s"), color=colour, label=lab, capsize=3)
+            top = max(fnum(g[metric + "_hi"]), fnum(b[metric + "_hi"]), fnum(g[metric]), fnum(b[metric]))
+            tops.append(top)
+            ratio = fnum_inf(g[ratio_key])
             if not math.isnan(ratio):
-                a1.annotate("{:.0f}%".format(100 * (1 - ratio)) + " fewer" if ratio < 1 else
-                            "{:.0f}% more".format(100 * (ratio - 1)),
-                            (k, max(fnum(g[metric + "_mean"]), fnum(b[metric + "_mean"]))),
-                            ha="center", va="bottom", fontsize=8, xytext=(0, 8), textcoords="offset points")
+                if ratio == math.inf:
+                    what = "MPPI had no collision"
+                else:
+                    what = ("{:.0f}% fewer".format(100 * (1 - ratio)) if ratio < 1 else
+                            "{:.0f}% more".format(100 * (ratio - 1)))
+                sig = g.get(ratio_key + "_significant", "")
+                what += "\nratio " + interval_text(g, ratio_key) + "\n" + \
+                    {"true": "significant", "false": "not significant"}.get(sig, "no interval")
+                a1.annotate(what, (k, top), ha="center", va="bottom", fontsize=7, xytext=(0, 4),
+                            textcoords="offset points")
         for a in (a1, a2):
             a.set_xticks(range(len(levels)))
             a.set_xticklabels(levels if axis else ["RA-MPPI vs MPPI"])
             if axis:
                 a.set_xlabel(axis)
-        lo, hi = a1.get_ylim()
-        a1.set_ylim(min(lo, 0.0), hi * 1.15)
-        a1.set_ylabel("collisions per lap" if metric == "collisions_per_lap"
-                      else "collisions per track length driven")
+        hi = max([t for t in tops if not math.isnan(t)] + [a1.get_ylim()[1]])
+        a1.set_ylim(0.0, hi * 1.4)
+        a1.set_ylabel("collisions per lap" if per_lap else "collisions per track length driven")
         a2.set_ylabel("lap time (s)")
-        a1.legend(fontsize=8)
-        a1.set_title("{} (mean, 95% CI over seeds)".format(
-            "collisions per lap" if metric == "collisions_per_lap" else "collisions per track length"),
-            fontsize=9)
-        a2.set_title("lap time", fontsize=9)
+        a1.legend(fontsize=8, loc="upper right")
+        a1.set_title("{}: events / {} over all seeds, exact Poisson 95% CI".format(
+            "collisions per lap" if per_lap else "collisions per track length",
+            "laps" if per_lap else "track lengths"), fontsize=8)
+        a2.set_title("lap time: mean over valid laps, 95% bootstrap CI", fontsize=8)
         out = os.path.join(d, "collisions.png")
         fig.tight_layout()
         fig.savefig(out, dpi=130)
@@ -213,27 +267,35 @@ def plot_study(d):
         xs = ordered_levels([g[xa] for g in ra])
         fig, axs = plt.subplots(1, 2, figsize=(11, 4.5))
         ckey = "collision_ratio"
-        if any(math.isnan(fnum(g[ckey])) for g in ra):
+        if any(math.isnan(fnum_inf(g[ckey])) for g in ra):
             ckey = "collision_distance_ratio"
         for a, key, title in ((axs[0], ckey, "collision ratio RA-MPPI / MPPI" +
                                ("" if ckey == "collision_ratio" else " (per track length)")),
                               (axs[1], "lap_time_ratio", "lap time ratio RA-MPPI / MPPI")):
             grid = [[float("nan")] * len(xs) for _ in ys]
+            cell = {}
             for g in ra:
                 grid[ys.index(g[ya])][xs.index(g[xa])] = fnum(g[key])
+                cell[(ys.index(g[ya]), xs.index(g[xa]))] = g
             im = a.imshow(grid, cmap="RdYlGn_r" if key == "collision_ratio" else "coolwarm",
                           origin="lower", aspect="auto")
             for i in range(len(ys)):
                 for j in range(len(xs)):
-                    if not math.isnan(grid[i][j]):
-                        a.text(j, i, "{:.2f}".format(grid[i][j]), ha="center", va="center", fontsize=9)
+                    g = cell.get((i, j))
+                    if g is not None and not math.isnan(fnum_inf(g[key])):
+                        lo, hi = fnum_inf(g[key + "_lo"]), fnum_inf(g[key + "_hi"])
+                        ends = "" if math.isnan(lo) or math.isnan(hi) else "\n[{}, {}]".format(
+                            *("inf" if x == math.inf else "{:.2f}".format(x) for x in (lo, hi)))
+                        a.text(j, i, "{:.2f}".format(fnum_inf(g[key])) + ends, ha="center",
+                               va="center", fontsize=7,
+                               fontweight="bold" if g.get(key + "_significant") == "true" else "normal")
             a.set_xticks(range(len(xs)))
             a.set_xticklabels(xs)
             a.set_yticks(range(len(ys)))
             a.set_yticklabels(ys)
             a.set_xlabel(xa)
             a.set_ylabel(ya)
-            a.set_title(title, fontsize=9)
+            a.set_title(title + "\n95% CI; bold: excludes 1", fontsize=8)
             fig.colorbar(im, ax=a)
         out = os.path.join(d, "ratio_heatmap.png")
         fig.tight_layout()

@@ -1,30 +1,115 @@
-// The table over seeds: per group of points, means with 95 % t intervals, ratios to MPPI.
+// The groups of a study's runs (points that differ only in the seed), their pooled counts and
+// lap times with honest intervals, and each RA-MPPI group's MPPI baseline.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <thread>
+#include <stdexcept>
 
-#include "ramppi/config_reader.hpp"
 #include "ramppi/sim/text_files.hpp"
 #include "study_model.hpp"
 
 namespace ramppi::detail {
 
+namespace {
 
+double number(const std::string& s) {
+  if (s.empty()) return NAN;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() ? NAN : v;
+}
 
-const std::vector<std::string> kAggregated = {
-    "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
-    "collisions_per_lap_distance", "scored_distance_laps", "lap_time_mean_s", "laps",
-    "iteration_ms_median"};
+long long count_of(const std::string& s) {
+  const double v = number(s);
+  return std::isfinite(v) && v > 0 ? static_cast<long long>(std::llround(v)) : 0;
+}
 
+std::vector<double> lap_times_of(const std::string& field) {
+  std::vector<double> v;
+  std::istringstream in(field);
+  for (std::string w; in >> w;) v.push_back(number(w));
+  return v;
+}
+
+// The group's counts and lap times, summed over its runs (failed ones too: see docs/studies.md,
+// "Statistics").
+void pool(const Table& t, Group& g) {
+  const int laps_col = t.col("laps"), inv_col = t.col("invalid_laps"), fail_col = t.col("failed"),
+            obs_col = t.col("scored_obstacle_collisions"),
+            bnd_col = t.col("scored_boundary_violations"),
+            time_col = t.col("collision_time_per_lap_s"), dist_col = t.col("scored_distance_laps"),
+            mean_col = t.col("lap_time_mean_s"), times_col = t.col("lap_times_s"),
+            iter_col = t.col("iteration_ms_median");
+  for (int c :
+       {laps_col, inv_col, fail_col, obs_col, bnd_col, time_col, dist_col, mean_col, iter_col})
+    if (c < 0)
+      throw std::runtime_error(
+          "results.csv lacks a column the table needs (laps, invalid_laps, failed, "
+          "scored_obstacle_collisions, scored_boundary_violations, collision_time_per_lap_s, "
+          "scored_distance_laps, lap_time_mean_s or iteration_ms_median): it is not a study's");
+  g.lap_times_known = times_col >= 0;
+  std::vector<double> iter;
+  for (int i : g.rows) {
+    const auto& r = t.rows[i];
+    g.failed += r[fail_col] == "true";
+    const long long valid = count_of(r[laps_col]), driven = valid + count_of(r[inv_col]);
+    const long long obstacle = count_of(r[obs_col]), boundary = count_of(r[bnd_col]);
+    if (driven > 0) {
+      g.scored_laps += driven;
+      g.obstacle_events += obstacle;
+      g.boundary_events += boundary;
+      const double time = number(r[time_col]);
+      if (std::isfinite(time)) g.collision_time_s += time * static_cast<double>(driven);
+    }
+    // Per distance: every run that drove a scored metre, failed or not.
+    const double dist = number(r[dist_col]);
+    if (std::isfinite(dist) && dist > 0)
+      g.distance_laps += dist, g.distance_events += obstacle + boundary;
+    if (valid > 0) {
+      g.valid_laps += valid;
+      if (g.lap_times_known) g.lap_times.push_back(lap_times_of(r[times_col]));
+      const double mean = number(r[mean_col]);
+      if (std::isfinite(mean)) g.lap_time_sum_s += mean * static_cast<double>(valid);
+    }
+    const double ms = number(r[iter_col]);
+    if (std::isfinite(ms)) iter.push_back(ms);
+  }
+  g.events = g.obstacle_events + g.boundary_events;
+  g.iteration_ms_median = stat_of(iter).mean;
+  const double laps = static_cast<double>(g.scored_laps);
+  g.collisions_per_lap = poisson_rate_interval(g.events, laps);
+  g.obstacle_per_lap = poisson_rate_interval(g.obstacle_events, laps);
+  g.boundary_per_lap = poisson_rate_interval(g.boundary_events, laps);
+  g.per_distance = poisson_rate_interval(g.distance_events, g.distance_laps);
+  if (g.lap_times_known) {
+    g.lap_time = bootstrap_mean_interval(g.lap_times);
+  } else if (g.valid_laps > 0) {
+    g.lap_time.estimate = g.lap_time_sum_s / static_cast<double>(g.valid_laps);  // no interval
+  }
+}
+
+void compare(Group& g, const Group& b) {
+  g.collision_ratio = rate_ratio_interval(g.events, static_cast<double>(g.scored_laps), b.events,
+                                          static_cast<double>(b.scored_laps));
+  g.distance_ratio = rate_ratio_interval(g.distance_events, g.distance_laps, b.distance_events,
+                                         b.distance_laps);
+  if (g.lap_times_known && b.lap_times_known) {
+    g.lap_time_ratio = bootstrap_ratio_interval(g.lap_times, b.lap_times);
+  } else {
+    g.lap_time_ratio.estimate = g.lap_time.estimate / b.lap_time.estimate;  // no interval
+  }
+}
+
+}  // namespace
 
 Aggregate aggregate(const Table& t) {
   Aggregate ag;
   const int seed_col = t.col("seed"), risk_col = t.col("risk");
-  if (seed_col < 0 || risk_col < 0) throw std::runtime_error("results.csv has no seed/risk columns");
+  if (seed_col < 0 || risk_col < 0)
+    throw std::runtime_error("results.csv has no seed/risk columns");
   for (int c = 1; c < seed_col; ++c) ag.axes.push_back(t.header[c]);
   // An axis decides risk when its label always maps to one risk value and both values occur.
   for (size_t a = 0; a < ag.axes.size(); ++a) {
@@ -50,32 +135,7 @@ Aggregate aggregate(const Table& t) {
     }
     ag.groups[it->second].rows.push_back(static_cast<int>(i));
   }
-  const int laps_col = t.col("laps"), inv_col = t.col("invalid_laps"), fail_col = t.col("failed");
-  for (auto& g : ag.groups) {
-    for (const auto& m : kAggregated) {
-      std::vector<double> v;
-      const int c = t.col(m), dist_col = t.col("scored_distance_laps");
-      if (c < 0 || dist_col < 0) {
-        g.stats[m] = Stat{};
-        continue;
-      }
-      for (int i : g.rows) {
-        const auto& r = t.rows[i];
-        const bool drove = std::atoi(r[laps_col].c_str()) + std::atoi(r[inv_col].c_str()) > 0;
-        const bool per_lap = m != "laps" && m != "iteration_ms_median" && m != "scored_distance_laps";
-        if (m == "collisions_per_lap_distance") {
-          // Per distance: every run that drove a scored metre counts, failed or not.
-          const double dist = std::atof(r[dist_col].c_str());
-          if (dist > 0) v.push_back(std::atof(r[c].c_str()));
-          continue;
-        }
-        if (m == "lap_time_mean_s" && std::atoi(r[laps_col].c_str()) == 0) continue;  // no valid lap
-        if (drove || !per_lap) v.push_back(std::atof(r[c].c_str()));
-      }
-      g.stats[m] = stat_of(v);
-    }
-    for (int i : g.rows) g.failed += t.rows[i][fail_col] == "true";
-  }
+  for (auto& g : ag.groups) pool(t, g);
   // Baselines: the MPPI group that agrees on every axis that is not a risk axis and that MPPI
   // points do not leave out ("-").
   for (auto& g : ag.groups) {
@@ -91,113 +151,9 @@ Aggregate aggregate(const Table& t) {
         break;
       }
     }
+    if (g.baseline >= 0) compare(g, ag.groups[g.baseline]);
   }
   return ag;
-}
-
-std::string pm(const Stat& s, int digits) {
-  if (!std::isfinite(s.mean)) return "-";
-  if (!std::isfinite(s.ci)) return num(s.mean, digits);
-  return num(s.mean, digits) + " +- " + num(s.ci, digits);
-}
-
-std::string format_table(const Aggregate& ag) {
-  std::vector<std::vector<std::string>> cells;
-  std::vector<std::string> head;
-  for (auto& a : ag.axes) head.push_back(short_name(a));
-  for (const char* h : {"ctrl", "runs", "fail", "laps", "coll/lap (95% CI)", "obst/lap", "bnd/lap",
-                        "coll s/lap", "dist laps", "coll/dist-lap", "lap s (95% CI)", "iter ms",
-                        "coll ratio", "dist ratio", "lap ratio"})
-    head.push_back(h);
-  cells.push_back(head);
-  for (const auto& g : ag.groups) {
-    std::vector<std::string> r = g.labels;
-    r.push_back(g.risk ? "RA-MPPI" : "MPPI");
-    r.push_back(std::to_string(g.rows.size()));
-    r.push_back(std::to_string(g.failed));
-    r.push_back(num(g.stats.at("laps").mean, 1));
-    r.push_back(pm(g.stats.at("collisions_per_lap"), 3));
-    r.push_back(num(g.stats.at("obstacle_per_lap").mean, 3));
-    r.push_back(num(g.stats.at("boundary_per_lap").mean, 3));
-    r.push_back(num(g.stats.at("collision_time_per_lap_s").mean, 3));
-    // Total scored distance over the seeds, in laps.
-    r.push_back(num(g.stats.at("scored_distance_laps").mean * g.stats.at("scored_distance_laps").n, 1));
-    r.push_back(pm(g.stats.at("collisions_per_lap_distance"), 3));
-    r.push_back(pm(g.stats.at("lap_time_mean_s"), 3));
-    r.push_back(num(g.stats.at("iteration_ms_median").mean, 2));
-    if (g.baseline >= 0) {
-      const Group& b = ag.groups[g.baseline];
-      auto ratio = [&](const char* m) { return num(g.stats.at(m).mean / b.stats.at(m).mean, 3); };
-      r.push_back(ratio("collisions_per_lap"));
-      r.push_back(ratio("collisions_per_lap_distance"));
-      r.push_back(ratio("lap_time_mean_s"));
-    } else {
-      r.push_back("");
-      r.push_back("");
-      r.push_back("");
-    }
-    cells.push_back(r);
-  }
-  std::vector<size_t> w(head.size(), 0);
-  for (auto& r : cells)
-    for (size_t i = 0; i < r.size(); ++i) w[i] = std::max(w[i], r[i].size());
-  std::string o;
-  for (size_t k = 0; k < cells.size(); ++k) {
-    for (size_t i = 0; i < cells[k].size(); ++i)
-      o += fmt::format("{}{:<{}}", i ? "  " : "", cells[k][i], w[i]);
-    while (!o.empty() && o.back() == ' ') o.pop_back();
-    o += "\n";
-    if (k == 0) {
-      size_t total = 0;
-      for (size_t x : w) total += x + 2;
-      o += std::string(total - 2, '-') + "\n";
-    }
-  }
-  o += "coll/lap: scored collision events (obstacle entries + track exits) per scored lap, mean "
-       "over seeds +- 95% CI (t); dist laps: scored distance driven, in track lengths, all seeds; "
-       "coll/dist-lap: collisions per track length driven (partial laps of failed runs "
-       "included); ratios: RA-MPPI / the matching MPPI baseline.\n";
-  return o;
-}
-
-void write_aggregate(const fs::path& dir, const Aggregate& ag) {
-  std::vector<std::string> h{"group"};
-  for (auto& a : ag.axes) h.push_back(a);
-  h.insert(h.end(), {"risk", "runs", "failed", "baseline"});
-  for (auto& m : kAggregated) h.push_back(m + "_mean"), h.push_back(m + "_ci");
-  h.push_back("collision_ratio");
-  h.push_back("collision_distance_ratio");
-  h.push_back("lap_time_ratio");
-  std::string o = csv_line(h);
-  for (size_t i = 0; i < ag.groups.size(); ++i) {
-    const Group& g = ag.groups[i];
-    std::vector<std::string> r{std::to_string(i)};
-    r.insert(r.end(), g.labels.begin(), g.labels.end());
-    r.push_back(g.risk ? "true" : "false");
-    r.push_back(std::to_string(g.rows.size()));
-    r.push_back(std::to_string(g.failed));
-    r.push_back(std::to_string(g.baseline));
-    for (auto& m : kAggregated) r.push_back(num(g.stats.at(m).mean)), r.push_back(num(g.stats.at(m).ci));
-    if (g.baseline >= 0) {
-      const Group& b = ag.groups[g.baseline];
-      for (const char* m : {"collisions_per_lap", "collisions_per_lap_distance", "lap_time_mean_s"})
-        r.push_back(num(g.stats.at(m).mean / b.stats.at(m).mean));
-    } else {
-      r.insert(r.end(), {"", "", ""});
-    }
-    o += csv_line(r);
-  }
-  write_text(dir / "aggregate.csv", o);
-  // study.json: what the plots need to know about the axes.
-  std::string j = "{\n  \"axes\": [";
-  for (size_t a = 0; a < ag.axes.size(); ++a)
-    j += fmt::format("{}\"{}\"", a ? ", " : "", json_escape(ag.axes[a]));
-  j += "],\n  \"risk_axes\": [";
-  bool first = true;
-  for (size_t a = 0; a < ag.axes.size(); ++a)
-    if (ag.risk_axis[a]) j += fmt::format("{}\"{}\"", first ? "" : ", ", json_escape(ag.axes[a])), first = false;
-  j += "]\n}\n";
-  write_text(dir / "study.json", j);
 }
 
 Table read_table(const fs::path& file) {
@@ -209,6 +165,5 @@ Table read_table(const fs::path& file) {
     if (rows[i].size() == t.header.size()) t.rows.push_back(rows[i]);
   return t;
 }
-
 
 }  // namespace ramppi::detail

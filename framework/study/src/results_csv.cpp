@@ -13,7 +13,6 @@
 
 namespace ramppi::detail {
 
-
 std::string csv_field(const std::string& v) {
   if (v.find_first_of(",\"\n") == std::string::npos) return v;
   std::string o = "\"";
@@ -42,8 +41,10 @@ std::vector<std::vector<std::string>> csv_parse(const std::string& text) {
     const char c = text[i];
     if (quoted) {
       if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
+      else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"') {
       quoted = any = true;
     } else if (c == ',') {
@@ -67,12 +68,19 @@ std::string num(double v, int digits) {
 std::vector<std::string> metrics_of(const Point& p, const RunSummary& s, double wall_s) {
   const int driven = s.laps + s.invalid_laps;
   auto per_lap = [&](int n) { return driven > 0 ? num(static_cast<double>(n) / driven) : "nan"; };
+  // Every valid lap's time, space-separated: the table's bootstrap over laps resamples them.
+  std::string lap_times;
+  for (size_t i = 0; i < s.lap_times_s.size(); ++i) {
+    if (i) lap_times += ' ';
+    lap_times += num(s.lap_times_s[i]);
+  }
   return {std::to_string(p.samples),
           std::to_string(p.rollouts),
           std::to_string(s.laps),
           std::to_string(s.invalid_laps),
           num(s.lap_time_mean_s),
           num(s.lap_time_std_s),
+          lap_times,
           driven > 0 ? num(s.collisions_per_lap) : "nan",
           per_lap(s.scored_obstacle_collisions),
           per_lap(s.scored_boundary_violations),
@@ -113,6 +121,5 @@ std::vector<std::string> row_of(const Point& p, const std::vector<std::string>& 
   r.insert(r.end(), metrics.begin(), metrics.end());
   return r;
 }
-
 
 }  // namespace ramppi::detail

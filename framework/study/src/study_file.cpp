@@ -13,21 +13,18 @@
 
 namespace ramppi::detail {
 
-
 // The columns of results.csv after id, the axes, seed and risk.
 extern const std::vector<std::string> kMetricColumns;
+// clang-format off
 const std::vector<std::string> kMetricColumns = {
     "samples", "rollouts", "laps", "invalid_laps", "lap_time_mean_s", "lap_time_std_s",
-    "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
+    "lap_times_s", "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
     "scored_distance_laps", "collisions_per_lap_distance",
     "scored_obstacle_collisions", "scored_boundary_violations", "obstacle_collisions",
     "boundary_violations", "obstacle_time_s", "boundary_time_s", "progress_jumps",
     "min_obstacle_clearance_m", "sim_time_s", "iterations", "iteration_ms_median",
     "iteration_ms_mean", "wall_s", "failed", "failure"};
-
-
-
-
+// clang-format on
 
 std::string node_label(const toml::node& n) {
   if (auto s = n.as_string()) return s->get();
@@ -44,8 +41,10 @@ std::string node_label(const toml::node& n) {
   }
   std::ostringstream os;
   if (auto t = n.as_table()) os << toml::toml_formatter(*t, toml::format_flags::none);
-  else if (auto a = n.as_array()) os << *a;
-  else n.visit([&](auto&& v) { os << v; });
+  else if (auto a = n.as_array())
+    os << *a;
+  else
+    n.visit([&](auto&& v) { os << v; });
   std::string o = os.str();
   std::replace(o.begin(), o.end(), '\n', ' ');
   return o;
@@ -57,8 +56,9 @@ int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line
 std::vector<std::pair<std::string, const toml::node*>> ordered(const toml::table& t) {
   std::vector<std::pair<std::string, const toml::node*>> out;
   for (auto&& [k, v] : t) out.emplace_back(std::string(k.str()), &v);
-  std::stable_sort(out.begin(), out.end(),
-                   [](const auto& a, const auto& b) { return line_of(*a.second) < line_of(*b.second); });
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return line_of(*a.second) < line_of(*b.second);
+  });
   return out;
 }
 
@@ -67,8 +67,7 @@ void flatten(const toml::table& t, const std::string& prefix,
              std::vector<std::pair<std::string, const toml::node*>>& out) {
   for (auto& [k, v] : ordered(t)) {
     const std::string path = prefix.empty() ? k : prefix + "." + k;
-    if (v->is_table() && k.find('.') == std::string::npos)
-      flatten(*v->as_table(), path, out);
+    if (v->is_table() && k.find('.') == std::string::npos) flatten(*v->as_table(), path, out);
     else
       out.emplace_back(path, v);
   }
@@ -78,8 +77,8 @@ void flatten(const toml::table& t, const std::string& prefix,
 // little ("random_obstacles.seed", "disturbance.plugin", "cost.1.weight" -> "1.weight").
 std::string short_name(const std::string& path) {
   const auto parts = split_path(path);
-  static const std::set<std::string> generic{"seed", "plugin", "scale", "std", "weight", "p", "a",
-                                             "lo", "hi"};
+  static const std::set<std::string> generic{"seed", "plugin", "scale", "std", "weight",
+                                             "p",    "a",      "lo",    "hi"};
   if (parts.size() > 1 && generic.count(parts.back()))
     return parts[parts.size() - 2] + "." + parts.back();
   return parts.back();
@@ -89,7 +88,8 @@ std::string slug(const std::string& s) {
   std::string o;
   for (char c : s) {
     if (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-') o += c;
-    else if (!o.empty() && o.back() != '_') o += '_';
+    else if (!o.empty() && o.back() != '_')
+      o += '_';
   }
   while (!o.empty() && o.back() == '_') o.pop_back();
   return o.empty() ? "x" : o.substr(0, 40);
@@ -102,8 +102,6 @@ long long int_at(toml::table& doc, const std::string& path, long long def) {
   return def;
 }
 
-
-
 Study load_study(const StudyOptions& o) {
   Study st;
   st.file = o.file;
@@ -114,7 +112,8 @@ Study load_study(const StudyOptions& o) {
   const toml::table* s = top.get_table("study");
   if (!s) top.fail_here("a study file needs a [study] table with base = \"<config file>\"");
   TableReader r(*s, source, "study");
-  if (!r.has("base")) r.fail_here("[study] needs base = \"<config file>\" (relative to the study file)");
+  if (!r.has("base"))
+    r.fail_here("[study] needs base = \"<config file>\" (relative to the study file)");
   StudySettings ss;
   study_settings().read(r, ss, ValidateContext{0, 0});
   st.base = fs::path(ss.base).is_absolute() ? fs::path(ss.base) : st.dir / ss.base;
@@ -127,8 +126,9 @@ Study load_study(const StudyOptions& o) {
                                  ec == std::errc::filename_too_long ? ": use a shorter path" : ""));
     if (!fs::exists(fst)) r.fail("base", fmt::format("{} does not exist", st.base.string()));
     if (!fs::is_regular_file(fst))
-      r.fail("base", fmt::format("{} is not a regular file (a folder or a device): give a config file",
-                                 st.base.string()));
+      r.fail("base",
+             fmt::format("{} is not a regular file (a folder or a device): give a config file",
+                         st.base.string()));
     try {
       detail::check_input_file(st.base.string(), "config");
     } catch (const ConfigError& e) {
@@ -170,15 +170,17 @@ Study load_study(const StudyOptions& o) {
     for (auto& [name, node] : ordered(*vs)) {
       auto t = node->as_table();
       if (!t || t->empty())
-        throw ConfigError(fmt::format("{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
-                                      detail::where(source, node->source()), name));
+        throw ConfigError(
+            fmt::format("{}: [variants.{}] needs named variants: name = {{ \"key\" = value }}",
+                        detail::where(source, node->source()), name));
       // The axis name becomes a column of results.csv beside the study's own columns.
       if (name == "id" || name == "seed" || name == "risk" ||
           std::find(kMetricColumns.begin(), kMetricColumns.end(), name) != kMetricColumns.end())
-        throw ConfigError(fmt::format("{}: [variants.{}]: '{}' is a column of results.csv "
-                                      "already (the study's own); name the axis otherwise, "
-                                      "e.g. [variants.setting]",
-                                      detail::where(source, node->source()), name, name));
+        throw ConfigError(
+            fmt::format("{}: [variants.{}]: '{}' is a column of results.csv "
+                        "already (the study's own); name the axis otherwise, "
+                        "e.g. [variants.setting]",
+                        detail::where(source, node->source()), name, name));
       Axis ax;
       ax.name = name;
       ax.short_name = name;
@@ -186,9 +188,10 @@ Study load_study(const StudyOptions& o) {
       for (auto& [vname, vnode] : ordered(*t)) {
         auto vt = vnode->as_table();
         if (!vt)
-          throw ConfigError(fmt::format("{}: variants.{}.{}: write the variant as a table of "
-                                        "overrides, {{ \"key\" = value, ... }}",
-                                        detail::where(source, vnode->source()), name, vname));
+          throw ConfigError(
+              fmt::format("{}: variants.{}.{}: write the variant as a table of "
+                          "overrides, {{ \"key\" = value, ... }}",
+                          detail::where(source, vnode->source()), name, vname));
         // Each entry of a variant is one override, its value as it stands (a table replaces
         // the whole table there: "disturbance" = { plugin = "uniform", ... }).
         Level lv{vname, {}};
@@ -213,7 +216,6 @@ Study load_study(const StudyOptions& o) {
   return st;
 }
 
-
 }  // namespace ramppi::detail
 
 namespace ramppi {
@@ -221,12 +223,14 @@ namespace ramppi {
 const Settings<StudySettings>& study_settings() {
   using S = StudySettings;
   static const Settings<S> table =
-      Settings<S>("study", "a study: points = the base config with each combination of the axes, per seed")
+      Settings<S>("study",
+                  "a study: points = the base config with each combination of the axes, per seed")
           .text("base", &S::base, "the config every point starts from, relative to the study file")
           .default_is("required")
           .integers("seeds", &S::seeds, "each point runs once per seed", at_least(0))
           .strings("seed_keys", &S::seed_keys, "the config keys a seed sets")
-          .integer("laps", &S::laps, "", "run.laps of every point; -1 = the base config's", closed(-1, 1000000))
+          .integer("laps", &S::laps, "", "run.laps of every point; -1 = the base config's",
+                   closed(-1, 1000000))
           .rule([](const S& s, const ValidateContext&) -> std::optional<SettingIssue> {
             if (s.laps == 0) return SettingIssue{"laps", "must be >= 1 (or -1: the base config's)"};
             return std::nullopt;
@@ -237,8 +241,9 @@ const Settings<StudySettings>& study_settings() {
                    "points run at once; 0 = hardware threads (each point's controller gets "
                    "hardware threads / workers unless [set] sets controller.threads)",
                    closed(0, 4096))
-          .flag("baseline_total_trajectories", &S::baseline_total_trajectories,
-                "plain-MPPI points (risk = false) get M x N samples, the total of the RA-MPPI points");
+          .flag(
+              "baseline_total_trajectories", &S::baseline_total_trajectories,
+              "plain-MPPI points (risk = false) get M x N samples, the total of the RA-MPPI points");
   return table;
 }
 

@@ -11,6 +11,8 @@
 #include "ramppi/config_overrides.hpp"
 #include "ramppi/sim/simulator.hpp"
 #include "ramppi/sim/statistics.hpp"
+#include "ramppi/study/bootstrap.hpp"
+#include "ramppi/study/intervals.hpp"
 #include "ramppi/study/study.hpp"
 
 namespace ramppi::detail {
@@ -28,7 +30,7 @@ struct Level {
 };
 
 struct Axis {
-  std::string name;    // the column name: the dotted key, or the variant axis name
+  std::string name;  // the column name: the dotted key, or the variant axis name
   std::string short_name;
   std::vector<Level> levels;
   bool risk_only = false;  // every override is under controller.risk: not applied to MPPI
@@ -84,7 +86,7 @@ std::vector<std::string> metrics_of(const Point& p, const RunSummary& s, double 
 std::vector<std::string> header_of(const Study& st);
 std::vector<std::string> row_of(const Point& p, const std::vector<std::string>& metrics);
 
-// ---- aggregation over seeds (aggregate.cpp)
+// ---- aggregation over seeds (aggregate.cpp; the table and aggregate.csv: aggregate_table.cpp)
 
 struct Table {
   std::vector<std::string> header;
@@ -95,13 +97,29 @@ struct Table {
   }
 };
 
+// One group of points (the same labels and controller) pooled over its seeds. Collision
+// counts are summed over the runs that drove a scored lap, lap times over the valid laps;
+// the intervals are exact for counts (intervals.hpp) and bootstrapped over laps for lap times
+// (bootstrap.hpp).
 struct Group {
   std::vector<std::string> labels;
   bool risk = true;
   std::vector<int> rows;
   int baseline = -1;
-  std::map<std::string, Stat> stats;
   int failed = 0;
+  long long scored_laps = 0;  // laps driven after the warm-up, valid + invalid (coll/lap's laps)
+  long long valid_laps = 0;   // the laps with a lap time
+  long long events = 0, obstacle_events = 0, boundary_events = 0;  // of those runs
+  double collision_time_s = 0;  // time in collision over those laps
+  double distance_laps = 0;     // scored distance of every run that drove a metre, in laps
+  long long distance_events = 0;
+  Strata lap_times;             // per run, its valid laps
+  bool lap_times_known = true;  // results.csv has lap_times_s (older ones do not)
+  double lap_time_sum_s = 0;    // from the runs' means x laps, where lap_times_s is missing
+  double iteration_ms_median = 0;
+  Interval collisions_per_lap, obstacle_per_lap, boundary_per_lap, per_distance, lap_time;
+  // Against the baseline (NaN without one).
+  Interval collision_ratio, distance_ratio, lap_time_ratio;
 };
 
 struct Aggregate {
