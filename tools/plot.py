@@ -220,7 +220,8 @@ def plot_study(d):
                 a1.bar(k + off, fnum(grp[metric]), w, yerr=yerr_of(grp, metric), color=colour,
                        label=lab, capsize=3)
                 # What the bar rests on: events / laps (or track lengths), at its foot.
-                a1.annotate("{}/{:g}".format(grp[events_key], round(fnum(grp[exposure_key]), 1)),
+                a1.annotate("{} events\n{:g} {}".format(grp[events_key], round(fnum(grp[exposure_key]), 1),
+                                                       "laps" if per_lap else "lengths"),
                             (k + off, 0), ha="center", va="bottom", fontsize=6, xytext=(0, 2),
                             textcoords="offset points", color="white" if fnum(grp[metric]) > 0 else "black")
                 if not math.isnan(fnum(grp["lap_time_mean_s"])):  # no valid lap: no bar

@@ -62,11 +62,14 @@ def collect(ramppi, src, work):
          "--set", "controller.threads=2", "--set", "run.laps=0", "--quiet"], work)
     lines += summary_lines(work / "run/summary.json", "run.summary")
     lines += csv_lines(work / "run/log.csv", "run.log")
-    # 2. A short study: the quick study at M 32, one lap, both seeds and controllers.
-    run([ramppi, "study", src / "configs/studies/quick.toml", "--out", work / "study", "--laps", "1",
+    # 2. A short study: the former quick study (pinned_study.toml) at M 32, one lap, both seeds
+    # and controllers; its results.csv and aggregate.csv (the pooled counts, exact intervals and
+    # the seeded bootstrap: deterministic).
+    run([ramppi, "study", src / "tests/regression/pinned_study.toml", "--out", work / "study", "--laps", "1",
          "--set", "controller.samples=32", "--set", "run.duration_s=20", "--workers", "2",
          "--no-plot", "--quiet"], work)
     lines += csv_lines(work / "study/results.csv", "study.results")
+    lines += csv_lines(work / "study/aggregate.csv", "study.aggregate")
     # 3. bench --diagnostics and --samples-csv on the benchmark config at a small size.
     out = run([ramppi, "bench", src / "configs/bench/ra_mppi_bicycle.toml", "--iterations", "2",
                "--warmup", "1", "--samples", "64", "--rollouts", "16", "--diagnostics", "--backend", "cpu",

@@ -68,6 +68,11 @@ TEST_CASE("bootstrap: constant data, too few laps, NaN laps") {
   const Interval with_nan = bootstrap_mean_interval({{8.0, NAN, 9.0}});
   CHECK(with_nan.estimate == doctest::Approx(8.5));
   CHECK(std::isnan(bootstrap_ratio_interval({{8.0}}, {{7.0, 7.5}}).lo));
+  // Runs of one lap each: resampled together, not each alone (which would give width 0).
+  const Interval singles = bootstrap_mean_interval({{7.13}, {6.87}});
+  CHECK(singles.estimate == doctest::Approx(7.0));
+  CHECK(singles.lo == doctest::Approx(6.87));
+  CHECK(singles.hi == doctest::Approx(7.13));
 }
 
 TEST_CASE("bootstrap_ratio_interval: the ratio of pooled means, ends around it, deterministic") {

@@ -100,14 +100,17 @@ std::string format_table(const Aggregate& ag) {
       o += std::string(total - 2, '-') + "\n";
     }
   }
-  o += "laps: scored laps driven (valid + invalid), all seeds; events: the scored collision events "
-       "(obstacle entries + track exits) on them; coll/lap = events / laps with its exact Poisson "
-       "(Garwood) 95% interval; dist laps: scored distance in track lengths, all seeds; "
-       "coll/dist-lap: the same per track length (partial laps of failed runs included); valid: "
-       "the laps with a lap time; lap s: their mean, 95% bootstrap interval over laps (seeded). "
-       "Ratios: RA-MPPI / the matching MPPI baseline; coll and dist ratio exact (conditional "
-       "binomial, Clopper-Pearson), lap ratio bootstrap; sig: the ratio's 95% interval excludes 1 "
-       "(one comparison at a time, no correction for many).\n";
+  o += "laps: scored laps driven (valid + invalid), all seeds; events: the scored collision "
+       "events (obstacle entries + track exits)\n"
+       "  on them; coll/lap = events / laps with its exact Poisson (Garwood) 95% interval; dist "
+       "laps: scored distance in track\n"
+       "  lengths; coll/dist-lap: events per track length (partial laps of failed runs "
+       "included); valid: the laps with a lap time;\n"
+       "  lap s: their mean with a 95% bootstrap interval over laps (seeded). Ratios: RA-MPPI / "
+       "the matching MPPI baseline; coll and\n"
+       "  dist ratio exact (conditional binomial, Clopper-Pearson), lap ratio bootstrap; sig: "
+       "the ratio's 95% interval excludes 1\n"
+       "  (each ratio one comparison, no correction for many).\n";
   if (lap_times_missing)
     o += "lap s and lap ratio without intervals: results.csv has no lap_times_s column (written "
          "by an older ramppi).\n";

@@ -24,14 +24,20 @@ struct SplitMix64 {
   }
 };
 
-Strata finite_only(const Strata& in) {
+// The finite values by stratum; strata of one value are merged into one stratum, since a run
+// of one lap says nothing about its own spread (resampled alone it would add none, and a group
+// of one-lap runs would get an interval of width 0).
+Strata usable_strata(const Strata& in) {
   Strata out;
+  std::vector<double> singles;
   for (const auto& s : in) {
     std::vector<double> f;
     for (double v : s)
       if (std::isfinite(v)) f.push_back(v);
-    if (!f.empty()) out.push_back(std::move(f));
+    if (f.size() == 1) singles.push_back(f.front());
+    if (f.size() > 1) out.push_back(std::move(f));
   }
+  if (!singles.empty()) out.push_back(std::move(singles));
   return out;
 }
 
@@ -76,7 +82,7 @@ Interval percentile(std::vector<double> replicates, double estimate, double conf
 }  // namespace
 
 Interval bootstrap_mean_interval(const Strata& values, const BootstrapOptions& o) {
-  const Strata s = finite_only(values);
+  const Strata s = usable_strata(values);
   const double estimate = pooled_mean(s);
   if (count(s) < 2 || !usable(o)) return {estimate, kNaN, kNaN};
   SplitMix64 g{o.seed};
@@ -87,7 +93,7 @@ Interval bootstrap_mean_interval(const Strata& values, const BootstrapOptions& o
 
 Interval bootstrap_ratio_interval(const Strata& numerator, const Strata& denominator,
                                   const BootstrapOptions& o) {
-  const Strata a = finite_only(numerator), b = finite_only(denominator);
+  const Strata a = usable_strata(numerator), b = usable_strata(denominator);
   const double estimate = pooled_mean(a) / pooled_mean(b);
   if (count(a) < 2 || count(b) < 2 || !usable(o)) return {estimate, kNaN, kNaN};
   SplitMix64 g{o.seed};

@@ -22,8 +22,9 @@ struct BootstrapOptions {
 // The mean over every value of every stratum. Each replicate draws, within each stratum, as many
 // values as it holds, with replacement, and takes the pooled mean; the interval is the
 // replicates' (1-c)/2 and (1+c)/2 quantiles (percentile bootstrap). Laps are treated as
-// independent within a run; the runs keep their lap counts. Fewer than 2 values in all: the
-// estimate (or NaN) with NaN ends.
+// independent within a run; the runs keep their lap counts. Runs of a single value are
+// resampled together as one stratum (one lap carries no spread of its own). Fewer than 2
+// values in all: the estimate (or NaN) with NaN ends.
 Interval bootstrap_mean_interval(const Strata& values, const BootstrapOptions& o = {});
 
 // The ratio of the pooled means mean(numerator) / mean(denominator), the two groups resampled
