@@ -15,33 +15,16 @@ namespace ramppi::detail {
 
 // The columns of results.csv after id, the axes, seed and risk.
 extern const std::vector<std::string> kMetricColumns;
-const std::vector<std::string> kMetricColumns = {"samples",
-                                                 "rollouts",
-                                                 "laps",
-                                                 "invalid_laps",
-                                                 "lap_time_mean_s",
-                                                 "lap_time_std_s",
-                                                 "collisions_per_lap",
-                                                 "obstacle_per_lap",
-                                                 "boundary_per_lap",
-                                                 "collision_time_per_lap_s",
-                                                 "scored_distance_laps",
-                                                 "collisions_per_lap_distance",
-                                                 "scored_obstacle_collisions",
-                                                 "scored_boundary_violations",
-                                                 "obstacle_collisions",
-                                                 "boundary_violations",
-                                                 "obstacle_time_s",
-                                                 "boundary_time_s",
-                                                 "progress_jumps",
-                                                 "min_obstacle_clearance_m",
-                                                 "sim_time_s",
-                                                 "iterations",
-                                                 "iteration_ms_median",
-                                                 "iteration_ms_mean",
-                                                 "wall_s",
-                                                 "failed",
-                                                 "failure"};
+// clang-format off
+const std::vector<std::string> kMetricColumns = {
+    "samples", "rollouts", "laps", "invalid_laps", "lap_time_mean_s", "lap_time_std_s",
+    "lap_times_s", "collisions_per_lap", "obstacle_per_lap", "boundary_per_lap", "collision_time_per_lap_s",
+    "scored_distance_laps", "collisions_per_lap_distance",
+    "scored_obstacle_collisions", "scored_boundary_violations", "obstacle_collisions",
+    "boundary_violations", "obstacle_time_s", "boundary_time_s", "progress_jumps",
+    "min_obstacle_clearance_m", "sim_time_s", "iterations", "iteration_ms_median",
+    "iteration_ms_mean", "wall_s", "failed", "failure"};
+// clang-format on
 
 std::string node_label(const toml::node& n) {
   if (auto s = n.as_string()) return s->get();
