@@ -20,7 +20,8 @@ struct CommandConfig {
   SimulationConfig simulation;
 };
 CommandConfig load_command_config(const std::string& config, const std::vector<std::string>& sets,
-                                  const std::string& backend, const std::filesystem::path& out_file = {},
+                                  const std::string& backend,
+                                  const std::filesystem::path& out_file = {},
                                   const std::function<void(ControllerConfig&)>& adjust = {});
 
 int cmd_plugins(const std::vector<std::string>& extra_dirs, const std::string& only);
@@ -35,7 +36,7 @@ struct RunOptions {
 int cmd_run(const RunOptions& o);
 struct BenchOptions {
   std::string config, backend, json, samples_csv;
-  std::vector<std::string> sets;  // --set key=value, applied before the options below
+  std::vector<std::string> sets;    // --set key=value, applied before the options below
   std::vector<std::string> probes;  // --probe key=value: the last iteration again, one override
   int iterations = 200, warmup = 20;
   int samples = 0, rollouts = -1;
@@ -47,12 +48,19 @@ struct StudyCliOptions {
   StudyOptions study;  // the options run_study takes, bound to the command line directly
   bool no_plot = false;
   std::string executor = "local";
-  std::vector<std::string> run_point;  // --run-point DIR ID...
-  std::string collect, status;         // --collect DIR, --status DIR
-  std::vector<std::string> slurm_only; // the Slurm options given (an error with --executor local)
+  std::vector<std::string> run_point;   // --run-point DIR ID...
+  std::string collect, status;          // --collect DIR, --status DIR
+  std::vector<std::string> slurm_only;  // the Slurm options given (an error with --executor local)
 };
 int cmd_study(const StudyCliOptions& o);
 int cmd_plot(const std::string& dir);
+struct TrackGenerateOptions {
+  long long seed = -1;            // --seed (-1: the declared default)
+  std::vector<std::string> sets;  // --set key=value of [world.track.generated]
+  std::string out;
+};
+int cmd_track_generate(const TrackGenerateOptions& o);
+int cmd_track_check(const std::string& file);
 // The declared settings of every table, as the markdown docs/config.md holds.
 std::string settings_schema_markdown();
 int cmd_config(bool schema);

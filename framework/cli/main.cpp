@@ -1,6 +1,6 @@
 // ramppi: assemble MPPI / RA-MPPI controllers from TOML configs and plugins, and run them.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <charconv>
 #include <exception>
@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   validate->add_option("config", vconfig, "Controller config (TOML)")->required();
 
   RunOptions ro;
-  auto* run = app.add_subcommand("run", "Closed loop against the simulated plant: summary.json + log.csv");
+  auto* run = app.add_subcommand("run",
+                                 "Closed loop against the simulated plant: summary.json + log.csv");
   run->add_option("config", ro.config, "Controller config (TOML)")->required();
   run->add_option("--out", ro.out, "Output folder")->required();
   run->add_option("--set", ro.sets,
@@ -65,45 +66,60 @@ int main(int argc, char** argv) {
   bench->add_option("--warmup", bo.warmup, "Untimed iterations first")->check(whole_at_least(0));
   bench->add_option("--samples", bo.samples, "Override controller.samples (M)");
   bench->add_option("--rollouts", bo.rollouts, "Override controller.rollouts (N)");
-  bench->add_flag("--fast-math", bo.fast_math, "Set controller.cuda.fast_math = true (the CUDA backend's fast maths)");
-  bench->add_option("--state", bo.state, "Run every iteration from this state (default: plant.initial_state)")
+  bench->add_flag("--fast-math", bo.fast_math,
+                  "Set controller.cuda.fast_math = true (the CUDA backend's fast maths)");
+  bench
+      ->add_option("--state", bo.state,
+                   "Run every iteration from this state (default: plant.initial_state)")
       ->delimiter(',');
   bench->add_flag("--diagnostics", bo.diagnostics,
                   "Also print the last iteration's risk filter: samples penalised, rho quantiles, "
                   "effective sample size of the weights");
   bench->add_option("--json", bo.json, "Also write the figures to this JSON file");
-  bench->add_option("--samples-csv", bo.samples_csv,
-                    "Also write the last iteration's samples to this CSV file: S, rho, S~ and weight per sample");
-  bench->add_option("--probe", bo.probes,
-                    "key=value: run the last iteration again with this one more override, from the "
-                    "same mean sequence and random numbers (the same samples and disturbances when "
-                    "only the risk stage changes, e.g. controller.risk.alpha=0.9 or "
-                    "'controller.risk={plugin=\"chance\", bound=0.1, penalty=3.0}'); adds its rho, S~ "
-                    "and weight to --samples-csv and its filter to --diagnostics. Repeatable");
+  bench->add_option(
+      "--samples-csv", bo.samples_csv,
+      "Also write the last iteration's samples to this CSV file: S, rho, S~ and weight per sample");
+  bench->add_option(
+      "--probe", bo.probes,
+      "key=value: run the last iteration again with this one more override, from the "
+      "same mean sequence and random numbers (the same samples and disturbances when "
+      "only the risk stage changes, e.g. controller.risk.alpha=0.9 or "
+      "'controller.risk={plugin=\"chance\", bound=0.1, penalty=3.0}'); adds its rho, S~ "
+      "and weight to --samples-csv and its filter to --diagnostics. Repeatable");
 
   StudyCliOptions so;
   auto* study = app.add_subcommand(
-      "study", "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots. "
-               "Also: --run-point, --collect, --status (docs/studies.md)");
+      "study",
+      "Run (or resume) a study: a grid of closed-loop runs; results.csv, table, plots. "
+      "Also: --run-point, --collect, --status (docs/studies.md)");
   ramppi::StudyOptions& sto = so.study;
   ramppi::SlurmOptions& sl = sto.slurm;
   study->add_option("study", sto.file, "Study file (TOML, docs/studies.md)");
   study->add_option("--out", sto.out, "Output folder (points already finished there are kept)");
-  study->add_option("--executor", so.executor, "Who runs the points: local (this process, the default) or "
-                    "slurm (an sbatch job array and a collect job)")
+  study
+      ->add_option("--executor", so.executor,
+                   "Who runs the points: local (this process, the default) or "
+                   "slurm (an sbatch job array and a collect job)")
       ->check(CLI::IsMember({"local", "slurm"}));
-  study->add_option("--workers", sto.workers, "Runs at once (default: the study's, else all cores; "
-                    "with --gpus, one per GPU)")
+  study
+      ->add_option("--workers", sto.workers,
+                   "Runs at once (default: the study's, else all cores; "
+                   "with --gpus, one per GPU)")
       ->check(whole_at_least(1));
-  study->add_option("--gpus", sto.gpus, "Local: the CUDA devices to place the runs on, 0,1,2,3 or all; "
-                    "each run gets the device with the fewest runs at its start (controller.cuda.device)");
+  study->add_option(
+      "--gpus", sto.gpus,
+      "Local: the CUDA devices to place the runs on, 0,1,2,3 or all; "
+      "each run gets the device with the fewest runs at its start (controller.cuda.device)");
   study->add_option("--laps", sto.laps, "Override the study's laps")->check(whole_at_least(1));
   study->add_option("--seeds", sto.seeds, "Override the study's seeds")->delimiter(',');
-  study->add_option("--set", sto.sets, "key=value override for every point (e.g. controller.backend=cuda)");
-  study->add_flag("--allow-changed", sto.allow_changed,
-                  "Where --out holds points fixed from another version of the study (a changed config, "
-                  "points added or gone), fix the points again: those with another config run again");
-  study->add_flag("--dry-run", sto.dry_run, "List the points and check that each point's config loads "
+  study->add_option("--set", sto.sets,
+                    "key=value override for every point (e.g. controller.backend=cuda)");
+  study->add_flag(
+      "--allow-changed", sto.allow_changed,
+      "Where --out holds points fixed from another version of the study (a changed config, "
+      "points added or gone), fix the points again: those with another config run again");
+  study->add_flag("--dry-run", sto.dry_run,
+                  "List the points and check that each point's config loads "
                   "(slurm: print the scripts); run and write nothing");
   study->add_flag("--no-plot", so.no_plot, "Do not draw the plots at the end");
   study->add_flag("--quiet", sto.quiet, "No progress line");
@@ -114,14 +130,18 @@ int main(int argc, char** argv) {
     return opt;
   };
   slurm_opt(study->add_option("--partition", sl.partition, "The partition of the array tasks"));
-  slurm_opt(study->add_option("--time", sl.time, "The time limit of each array task (e.g. 01:00:00)"));
-  slurm_opt(study->add_option("--gpus-per-run", sl.gpus_per_run,
-                              "GPUs per task (--gres=gpu:N); default 1 where the points use CUDA, else 0"))
+  slurm_opt(
+      study->add_option("--time", sl.time, "The time limit of each array task (e.g. 01:00:00)"));
+  slurm_opt(study->add_option(
+                "--gpus-per-run", sl.gpus_per_run,
+                "GPUs per task (--gres=gpu:N); default 1 where the points use CUDA, else 0"))
       ->check(CLI::Range(0, 64));
-  slurm_opt(study->add_option("--cpus-per-run", sl.cpus_per_run,
-                              "CPUs per task (--cpus-per-task) and each point's controller.threads"))
+  slurm_opt(
+      study->add_option("--cpus-per-run", sl.cpus_per_run,
+                        "CPUs per task (--cpus-per-task) and each point's controller.threads"))
       ->check(whole_at_least(1));
-  slurm_opt(study->add_option("--max-parallel", sl.max_parallel, "Array tasks at once (--array=...%K)"))
+  slurm_opt(
+      study->add_option("--max-parallel", sl.max_parallel, "Array tasks at once (--array=...%K)"))
       ->check(whole_at_least(1));
   slurm_opt(study->add_option("--points-per-task", sl.points_per_task,
                               "Points each array task runs one after the other (for short points)"))
@@ -129,26 +149,51 @@ int main(int argc, char** argv) {
   slurm_opt(study->add_option("--sbatch-arg", sl.sbatch_args,
                               "One more #SBATCH line for the jobs, e.g. --sbatch-arg=--account=abc "
                               "(repeatable)"));
-  auto* run_point = study->add_option("--run-point", so.run_point,
-                                      "DIR ID...: run these points of the study fixed in DIR (what an "
-                                      "array task runs)")
-                        ->expected(2, -1)->group("Points of a fixed study");
-  auto* collect = study->add_option("--collect", so.collect,
-                                    "DIR: write results.csv, aggregate.csv and the plots from the "
-                                    "finished points")->group("Points of a fixed study");
-  auto* status = study->add_option("--status", so.status,
-                                   "DIR: the points done, running, failed, pending")
-                     ->group("Points of a fixed study");
+  auto* run_point =
+      study
+          ->add_option("--run-point", so.run_point,
+                       "DIR ID...: run these points of the study fixed in DIR (what an "
+                       "array task runs)")
+          ->expected(2, -1)
+          ->group("Points of a fixed study");
+  auto* collect = study
+                      ->add_option("--collect", so.collect,
+                                   "DIR: write results.csv, aggregate.csv and the plots from the "
+                                   "finished points")
+                      ->group("Points of a fixed study");
+  auto* status =
+      study->add_option("--status", so.status, "DIR: the points done, running, failed, pending")
+          ->group("Points of a fixed study");
   run_point->excludes(collect)->excludes(status);
   collect->excludes(status);
 
+  auto* track = app.add_subcommand("track", "Generated tracks: generate one, check a track file");
+  track->require_subcommand(1);
+  TrackGenerateOptions tgo;
+  auto* generate = track->add_subcommand(
+      "generate", "Write a generated tile track (closed, never crossing itself) as a track file");
+  generate
+      ->add_option("--seed", tgo.seed, "Seed of the generator (the same track on every platform)")
+      ->check(whole_at_least(0));
+  generate->add_option("--set", tgo.sets,
+                       "key=value of [world.track.generated] (e.g. tiles_min=20, hairpins=false; "
+                       "`ramppi config --schema` lists them)");
+  generate->add_option("--out", tgo.out, "The track file to write (TOML)")->required();
+  std::string track_file;
+  auto* check = track->add_subcommand("check", "Load a track file and describe it");
+  check->add_option("file", track_file, "Track file (TOML, docs/tracks.md)")->required();
+
   bool schema = false;
-  auto* config = app.add_subcommand("config", "The settings every config table declares (key, type, unit, range, default, meaning)");
+  auto* config = app.add_subcommand(
+      "config",
+      "The settings every config table declares (key, type, unit, range, default, meaning)");
   config->add_flag("--schema", schema, "Print them as the markdown tables of docs/config.md");
 
   std::string plot_dir;
-  auto* plot = app.add_subcommand("plot", "Draw the PNG plots of a study or run folder (matplotlib)");
-  plot->add_option("dir", plot_dir, "The --out folder of `ramppi study` or `ramppi run`")->required();
+  auto* plot = app.add_subcommand("plot",
+                                  "Draw the PNG plots of a study or run folder (matplotlib)");
+  plot->add_option("dir", plot_dir, "The --out folder of `ramppi study` or `ramppi run`")
+      ->required();
 
   try {
     app.parse(argc, argv);
@@ -162,6 +207,8 @@ int main(int argc, char** argv) {
     if (*bench) return cmd_bench(bo);
     if (*study) return cmd_study(so);
     if (*plot) return cmd_plot(plot_dir);
+    if (*generate) return cmd_track_generate(tgo);
+    if (*check) return cmd_track_check(track_file);
     if (*config) return cmd_config(schema);
   } catch (const ramppi::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());

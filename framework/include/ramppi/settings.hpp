@@ -53,7 +53,8 @@ std::string range_rule(const ParamRange& r, bool integer);
 // The declarations of one table, without the struct: what the docs and --schema print.
 class SettingsSchema {
  public:
-  SettingsSchema(std::string table, std::string doc) : table_(std::move(table)), doc_(std::move(doc)) {}
+  SettingsSchema(std::string table, std::string doc)
+      : table_(std::move(table)), doc_(std::move(doc)) {}
   virtual ~SettingsSchema() = default;
   const std::string& table() const { return table_; }
   const std::string& doc() const { return doc_; }
@@ -193,9 +194,11 @@ class Settings : public SettingsSchema {
   }
 
   // A non-empty list of integers, each in `range`.
-  Settings& integers(const char* key, std::vector<long long> T::*f, const char* doc, ParamRange range) {
+  Settings& integers(const char* key, std::vector<long long> T::*f, const char* doc,
+                     ParamRange range) {
     std::string def = "[";
-    for (size_t i = 0; i < (defaults_.*f).size(); ++i) def += fmt::format("{}{}", i ? ", " : "", (defaults_.*f)[i]);
+    for (size_t i = 0; i < (defaults_.*f).size(); ++i)
+      def += fmt::format("{}{}", i ? ", " : "", (defaults_.*f)[i]);
     add_spec(key, SettingType::IntList, "", doc, range, def + "]");
     Access a;
     a.read = [f, key, range](detail::TableReader& r, T& out) {
@@ -223,7 +226,8 @@ class Settings : public SettingsSchema {
   // A list of strings.
   Settings& strings(const char* key, std::vector<std::string> T::*f, const char* doc) {
     std::string def = "[";
-    for (size_t i = 0; i < (defaults_.*f).size(); ++i) def += fmt::format("{}\"{}\"", i ? ", " : "", (defaults_.*f)[i]);
+    for (size_t i = 0; i < (defaults_.*f).size(); ++i)
+      def += fmt::format("{}\"{}\"", i ? ", " : "", (defaults_.*f)[i]);
     add_spec(key, SettingType::StringList, "", doc, any(), def + "]");
     Access a;
     a.read = [f, key](detail::TableReader& r, T& out) {
@@ -259,7 +263,8 @@ class Settings : public SettingsSchema {
   void read(detail::TableReader& r, T& out, const ValidateContext& ctx) const {
     for (size_t i = 0; i < specs_.size(); ++i)
       if (r.has(specs_[i].key)) access_[i].read(r, out);
-      else r.allow({specs_[i].key});
+      else
+        r.allow({specs_[i].key});
     for (const Rule& rule : rules_)
       if (auto issue = rule(out, ctx)) {
         if (issue->key.empty()) r.fail_here(issue->message);
@@ -271,10 +276,18 @@ class Settings : public SettingsSchema {
   std::optional<SettingIssue> check(const T& v, const ValidateContext& ctx) const {
     for (size_t i = 0; i < specs_.size(); ++i)
       if (auto m = access_[i].check(v))
-        return SettingIssue{specs_[i].key, fmt::format("{} = {}: {}", specs_[i].key, access_[i].text(v), *m)};
+        return SettingIssue{specs_[i].key,
+                            fmt::format("{} = {}: {}", specs_[i].key, access_[i].text(v), *m)};
     for (const Rule& rule : rules_)
       if (auto issue = rule(v, ctx)) return issue;
     return std::nullopt;
+  }
+
+  // The value of a declared key of v as TOML ("0.6", "true", "[2.1, 1.8]"); empty for no such key.
+  std::string value_text(const T& v, std::string_view key) const {
+    for (size_t i = 0; i < specs_.size(); ++i)
+      if (specs_[i].key == key) return access_[i].text(v);
+    return {};
   }
 
   // check() as a ConfigError: "<origin>: table.key = value: rule".

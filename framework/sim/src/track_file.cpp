@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "ramppi/sim/track.hpp"
 #include "ramppi/config_reader.hpp"
+#include "ramppi/sim/track.hpp"
 #include "track_geometry.hpp"
 
 namespace ramppi {
@@ -16,8 +16,8 @@ namespace {
 const std::vector<std::string> kCommonKeys = {"name", "cell_m", "grid_margin_m", "spacing_m",
                                               "start_xy"};
 const std::vector<std::string> kCentreKeys = {"centreline", "half_width_m", "interpolation"};
-const std::vector<std::string> kTileKeys = {"tiles",  "tile_m",     "corner_radius_m",
-                                            "wall_m", "origin",     "start_tile",
+const std::vector<std::string> kTileKeys = {"tiles",     "tile_m",     "corner_radius_m",
+                                            "wall_m",    "origin",     "start_tile",
                                             "direction", "racing_line"};
 
 std::pair<double, double> read_pair(detail::TableReader& r, std::string_view key,
@@ -35,16 +35,23 @@ Track load_track(const std::filesystem::path& file) {
   const std::string fname = file.string();
   std::error_code ec;
   if (!std::filesystem::exists(file, ec))
-    throw ConfigError(fmt::format("{}: cannot open the track file: check the path (relative "
-                                  "paths are relative to the config that names the file)",
-                                  fname));
+    throw ConfigError(
+        fmt::format("{}: cannot open the track file: check the path (relative "
+                    "paths are relative to the config that names the file)",
+                    fname));
   // A regular file within the size cap (not a device, not a folder).
-  const toml::table root = detail::parse_toml(detail::read_input_file(fname, "track"), fname);
+  return parse_track(detail::read_input_file(fname, "track"), fname, file.stem().string());
+}
+
+Track parse_track(std::string_view text, const std::string& fname,
+                  const std::string& default_name) {
+  const toml::table root = detail::parse_toml(std::string(text), fname);
   detail::TableReader top(root, fname, "");
   const toml::table* tt = top.get_table("track");
   if (!tt)
-    top.fail_here("a track file needs a [track] table (docs/tracks.md): [track] with "
-                  "centreline = [[x, y], ...] and half_width_m, or tiles = \"...\"");
+    top.fail_here(
+        "a track file needs a [track] table (docs/tracks.md): [track] with "
+        "centreline = [[x, y], ...] and half_width_m, or tiles = \"...\"");
   top.finish();
   detail::TableReader r(*tt, fname, "track");
 
@@ -52,8 +59,9 @@ Track load_track(const std::filesystem::path& file) {
   if (has_c && has_t)
     r.fail("tiles", "give either tiles = \"...\" or centreline = [[x, y], ...], not both");
   if (!has_c && !has_t)
-    r.fail_here("[track] needs centreline = [[x, y], ...] with half_width_m = ..., or "
-                "tiles = \"...\" (the tile form); see docs/tracks.md");
+    r.fail_here(
+        "[track] needs centreline = [[x, y], ...] with half_width_m = ..., or "
+        "tiles = \"...\" (the tile form); see docs/tracks.md");
   for (const auto& k : has_c ? kTileKeys : kCentreKeys)
     if (r.has(k))
       r.fail(k, has_c ? "belongs to the tile form (tiles = \"...\"); this track is a centreline "
@@ -61,7 +69,7 @@ Track load_track(const std::filesystem::path& file) {
                       : "belongs to the centreline form (centreline = [[x, y], ...]); this "
                         "track is made of tiles: remove it");
 
-  const std::string name = r.string_or("name", file.stem().string());
+  const std::string name = r.string_or("name", default_name);
   const double cell = r.float_or("cell_m", 0.01);
   r.require(cell >= 0.001 && cell <= 0.1, "cell_m", "must be in [0.001, 0.1] m");
   const double margin = r.float_or("grid_margin_m", 0.3);
@@ -84,18 +92,21 @@ Track load_track(const std::filesystem::path& file) {
     size_t row = 0;
     auto pts = r.get_float_list("centreline", &row);
     if (row != 2 || pts->size() < 6)
-      r.fail("centreline", "write the centreline as rows [[x, y], ...] (m), at least 3 points, "
-                           "in driving order, closed (the last point joins the first)");
+      r.fail("centreline",
+             "write the centreline as rows [[x, y], ...] (m), at least 3 points, "
+             "in driving order, closed (the last point joins the first)");
     for (double v : *pts) r.require(std::isfinite(v), "centreline", "every value must be finite");
     std::vector<double> xy(*pts);
     const size_t m_in = xy.size() / 2;
     std::vector<double> hw;
     const toml::node* hn = r.node("half_width_m");
-    if (!hn) r.fail_here("the centreline form needs half_width_m = 0.28 (m, one value or one per point)");
+    if (!hn)
+      r.fail_here("the centreline form needs half_width_m = 0.28 (m, one value or one per point)");
     if (hn->is_array()) {
       size_t hr = 0;
       hw = *r.get_float_list("half_width_m", &hr);
-      if (hr != 0) r.fail("half_width_m", "write one number per centreline point, e.g. [0.28, 0.3, ...]");
+      if (hr != 0)
+        r.fail("half_width_m", "write one number per centreline point, e.g. [0.28, 0.3, ...]");
       if (hw.size() != m_in)
         r.fail("half_width_m", fmt::format("has {} values for {} centreline points: give one per "
                                            "point or a single number",
@@ -103,7 +114,9 @@ Track load_track(const std::filesystem::path& file) {
     } else {
       hw.assign(m_in, r.get_float("half_width_m").value());
     }
-    for (double h : hw) r.require(std::isfinite(h) && h > 0 && h < 10, "half_width_m", "every half-width must be in (0, 10) m");
+    for (double h : hw)
+      r.require(std::isfinite(h) && h > 0 && h < 10, "half_width_m",
+                "every half-width must be in (0, 10) m");
     // A repeated end point is allowed in the file (dropped).
     if (m_in >= 4 && std::hypot(xy[0] - xy[2 * m_in - 2], xy[1] - xy[2 * m_in - 1]) < 1e-9) {
       xy.resize(2 * m_in - 2);
@@ -111,7 +124,8 @@ Track load_track(const std::filesystem::path& file) {
     }
     const std::string interp = r.string_or("interpolation", "spline");
     if (interp != "spline" && interp != "linear")
-      r.fail("interpolation", "must be \"spline\" (periodic cubic through the points) or \"linear\"");
+      r.fail("interpolation",
+             "must be \"spline\" (periodic cubic through the points) or \"linear\"");
     r.finish();
     // Length x resolution before anything is allocated: the points (length / spacing_m) and
     // the grid (the points' box with the widths and the margin, at cell_m).
@@ -142,7 +156,8 @@ Track load_track(const std::filesystem::path& file) {
       if (interp == "spline") {
         std::vector<std::pair<int, double>> where;
         dense = spline_closed(dxy, spacing, &where);
-        for (auto [i, u] : where) dhw.push_back(static_cast<float>(fhw[i] + u * (fhw[(i + 1) % m] - fhw[i])));
+        for (auto [i, u] : where)
+          dhw.push_back(static_cast<float>(fhw[i] + u * (fhw[(i + 1) % m] - fhw[i])));
       } else {
         for (int i = 0; i < m; ++i) {
           const int j = (i + 1) % m;
@@ -162,7 +177,8 @@ Track load_track(const std::filesystem::path& file) {
         int best = 0;
         double bd = std::numeric_limits<double>::infinity();
         for (int i = 0; i < nd; ++i) {
-          const double dd = std::hypot(dense[2 * i] - start_xy->first, dense[2 * i + 1] - start_xy->second);
+          const double dd = std::hypot(dense[2 * i] - start_xy->first,
+                                       dense[2 * i + 1] - start_xy->second);
           if (dd < bd) {
             bd = dd;
             best = i;
@@ -188,7 +204,8 @@ Track load_track(const std::filesystem::path& file) {
   try {
     check_track_points(static_cast<double>(moves.size()) * o.tile_m, spacing);
   } catch (const ConfigError& e) {
-    r.fail("tiles", fmt::format("track '{}': {} moves of tile_m = {} m: {}", name, moves.size(), o.tile_m, e.what()));
+    r.fail("tiles", fmt::format("track '{}': {} moves of tile_m = {} m: {}", name, moves.size(),
+                                o.tile_m, e.what()));
   }
   std::vector<TileStep> steps;
   try {
@@ -200,8 +217,10 @@ Track load_track(const std::filesystem::path& file) {
   try {
     int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
     for (const TileStep& t : steps)
-      i0 = std::min(i0, t.i), i1 = std::max(i1, t.i), j0 = std::min(j0, t.j), j1 = std::max(j1, t.j);
-    check_grid_cells((i1 - i0 + 1.0) * o.tile_m + 2 * margin, (j1 - j0 + 1.0) * o.tile_m + 2 * margin, cell);
+      i0 = std::min(i0, t.i), i1 = std::max(i1, t.i), j0 = std::min(j0, t.j),
+      j1 = std::max(j1, t.j);
+    check_grid_cells((i1 - i0 + 1.0) * o.tile_m + 2 * margin,
+                     (j1 - j0 + 1.0) * o.tile_m + 2 * margin, cell);
   } catch (const ConfigError& e) {
     r.fail("tiles", fmt::format("track '{}': {}", name, e.what()));
   }
@@ -220,13 +239,15 @@ Track load_track(const std::filesystem::path& file) {
   if (const toml::array* st = r.get_array("start_tile")) {
     if (start_xy) r.fail("start_tile", "give start_tile or start_xy, not both");
     if (st->size() != 2 || !(*st)[0].is_integer() || !(*st)[1].is_integer())
-      r.fail("start_tile", "write it as two integers [column, row], the move string's first "
-                           "tile being [0, 0]");
+      r.fail("start_tile",
+             "write it as two integers [column, row], the move string's first "
+             "tile being [0, 0]");
     o.start_tile_i = static_cast<int>((*st)[0].as_integer()->get());
     o.start_tile_j = static_cast<int>((*st)[1].as_integer()->get());
     if (find_step(steps, o.start_tile_i, o.start_tile_j) < 0) {
       std::string list;
-      for (const auto& s : steps) list += fmt::format("{}[{}, {}]", list.empty() ? "" : " ", s.i, s.j);
+      for (const auto& s : steps)
+        list += fmt::format("{}[{}, {}]", list.empty() ? "" : " ", s.i, s.j);
       r.fail("start_tile", fmt::format("is not one of the track's tiles: {}", list));
     }
   }
@@ -257,6 +278,5 @@ Track load_track(const std::filesystem::path& file) {
   r.finish();
   return wrap("", [&] { return make_tile_track(moves, o); });
 }
-
 
 }  // namespace ramppi

@@ -4,8 +4,9 @@
 
 #include <cmath>
 
-#include "ramppi/sim/track.hpp"
 #include "ramppi/config_reader.hpp"
+#include "ramppi/sim/track.hpp"
+#include "ramppi/sim/track_generator.hpp"
 
 namespace ramppi {
 
@@ -18,7 +19,28 @@ WorldData read_world(const toml::table& t, const std::string& source,
   WorldData w;
   std::shared_ptr<const Track> track;
   TableReader r(t, source, "world");
-  if (auto file = r.get_string("track")) {
+  const toml::node* track_node = r.has("track") ? r.node("track") : nullptr;
+  if (track_node && track_node->is_table()) {
+    // world.track = { generated = { seed = ... } }: a generated tile track.
+    const toml::table* tt = r.get_table("track");
+    TableReader tr(*tt, source, "world.track");
+    const toml::table* gt = tr.get_table("generated");
+    if (!gt)
+      tr.fail_here(
+          "world.track is a track file (track = \"tracks/paper.toml\") or a generated "
+          "track ([world.track.generated] with seed = 1, docs/tracks.md)");
+    TableReader gr(*gt, source, "world.track.generated");
+    GeneratedTrackSettings g;
+    generated_track_settings().read(gr, g, ValidateContext{0, 0});
+    gr.finish();
+    tr.finish();
+    try {
+      track = std::make_shared<Track>(make_generated_track(g));
+      w.track = track;
+    } catch (const ConfigError& e) {
+      gr.fail_here(e.what());
+    }
+  } else if (auto file = r.get_string("track")) {
     std::filesystem::path p(*file);
     if (p.is_relative()) p = base_dir / p;
     try {
@@ -40,7 +62,10 @@ WorldData read_world(const toml::table& t, const std::string& source,
   }
   if (const toml::table* ro = r.get_table("random_obstacles")) {
     TableReader rr(*ro, source, "world.random_obstacles");
-    if (!track) rr.fail_here("random obstacles are drawn on the track: set world.track first");
+    if (!track)
+      rr.fail_here(
+          "random obstacles are drawn on the track: set world.track (a file or "
+          "[world.track.generated]) first");
     RandomObstacleSettings o;
     random_obstacle_settings().read(rr, o, ValidateContext{0, 0});
     const double radius = o.radius_m;
@@ -48,12 +73,13 @@ WorldData read_world(const toml::table& t, const std::string& source,
     const long long count = o.count;
     const double spacing = o.min_spacing_m < 0 ? 4.0 * o.radius_m : o.min_spacing_m;
     const double clearance = o.start_clearance_m, margin = o.lateral_margin_m;
+    const double passage = o.passage_m;
     rr.finish();
     try {
       auto drawn = random_obstacles(*track, static_cast<int>(count), static_cast<float>(radius),
-                                    seed,
-                                    static_cast<float>(spacing), static_cast<float>(clearance),
-                                    static_cast<float>(margin));
+                                    seed, static_cast<float>(spacing),
+                                    static_cast<float>(clearance), static_cast<float>(margin),
+                                    static_cast<float>(passage));
       w.obstacles.insert(w.obstacles.end(), drawn.begin(), drawn.end());
     } catch (const std::exception& e) {
       rr.fail_here(fmt::format("cannot place the obstacles: {}", e.what()));

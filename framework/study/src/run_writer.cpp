@@ -17,13 +17,17 @@ RunSummary run_to_folder(Controller& controller, const SimulationConfig& simulat
                          const RunProgress& progress) {
   create_folder(out);
   write_text(out / "world.json", world_json(*controller.config().world));
+  // A generated track: its track file, so the run's folder holds the track it drove.
+  if (auto track = track_of(*controller.config().world); track && !track->generated_toml.empty())
+    write_text(out / "track.toml", track->generated_toml);
   const auto& dyn = *controller.config().dynamics.descriptor().dynamics;
   // log.csv goes to log.csv.tmp and replaces log.csv once the run is over: a failed write (or
   // run) leaves no log cut mid-line under the real name.
   std::optional<OutputFile> log;
   if (write_log) {
     log.emplace(out / "log.csv");
-    log->write(fmt::format("t,{},{},in_obstacle,off_track,lap\n", dyn.state_names, dyn.control_names));
+    log->write(
+        fmt::format("t,{},{},in_obstacle,off_track,lap\n", dyn.state_names, dyn.control_names));
   }
   Simulator sim(controller, simulation);
   std::string line;

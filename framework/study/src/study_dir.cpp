@@ -27,14 +27,16 @@ namespace ramppi::detail {
 
 std::string sha256_hex(const std::string& data) {
   static constexpr std::array<uint32_t, 64> k = {
-      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-      0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-      0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-      0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-      0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-      0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-      0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
+      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4,
+      0xab1c5ed5, 0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe,
+      0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f,
+      0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7,
+      0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc,
+      0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b,
+      0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116,
+      0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+      0xc67178f2};
   std::array<uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   std::string m = data;
@@ -46,7 +48,8 @@ std::string sha256_hex(const std::string& data) {
   for (size_t off = 0; off < m.size(); off += 64) {
     std::array<uint32_t, 64> w{};
     for (int i = 0; i < 16; ++i)
-      for (int b = 0; b < 4; ++b) w[i] = (w[i] << 8) | static_cast<unsigned char>(m[off + 4 * i + b]);
+      for (int b = 0; b < 4; ++b)
+        w[i] = (w[i] << 8) | static_cast<unsigned char>(m[off + 4 * i + b]);
     for (int i = 16; i < 64; ++i) {
       const uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
       const uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
@@ -133,9 +136,10 @@ void write_manifest(const FixedStudy& f) {
 FixedStudy read_manifest(const fs::path& dir) {
   const fs::path file = dir / kManifest;
   if (!fs::exists(file))
-    throw ConfigError(fmt::format("{} has no manifest.toml: not a study folder whose points are fixed "
-                                  "(`ramppi study STUDY.toml --out {}` fixes them)",
-                                  dir.string(), dir.string()));
+    throw ConfigError(
+        fmt::format("{} has no manifest.toml: not a study folder whose points are fixed "
+                    "(`ramppi study STUDY.toml --out {}` fixes them)",
+                    dir.string(), dir.string()));
   FixedStudy f;
   f.dir = dir;
   try {
@@ -250,7 +254,7 @@ PointRun run_point(const FixedStudy& f, size_t i, const PointRunOptions& o) {
   run.wall_s = std::chrono::duration<double>(clock::now() - t0).count();
   const auto row = row_of(p, metrics_of(p, run.summary, run.wall_s));
   if (!run.error) {
-    for (const char* name : {"world.json", "log.csv", "summary.json"})
+    for (const char* name : {"world.json", "track.toml", "log.csv", "summary.json"})
       if (fs::exists(tmp / name)) fs::rename(tmp / name, pd / name);
   } else {
     write_text(pd / "error.txt", run.message + "\n");
@@ -282,7 +286,8 @@ std::string list_some(const std::vector<std::string>& ids, size_t n = 4) {
 }
 
 void remove_outputs(const fs::path& pd) {
-  for (const char* name : {"row.csv", "summary.json", "log.csv", "world.json", "error.txt"})
+  for (const char* name :
+       {"row.csv", "summary.json", "log.csv", "world.json", "track.toml", "error.txt"})
     fs::remove(pd / name);
 }
 
@@ -340,7 +345,8 @@ Prepared prepare_study(const StudyOptions& o, const Executor& ex, bool write) {
     std::string what;
     auto part = [&](const std::vector<std::string>& ids, const char* how) {
       if (ids.empty()) return;
-      what += fmt::format("\n  {} point{} {}: {}", ids.size(), ids.size() == 1 ? "" : "s", how, list_some(ids));
+      what += fmt::format("\n  {} point{} {}: {}", ids.size(), ids.size() == 1 ? "" : "s", how,
+                          list_some(ids));
     };
     part(changed, "with another config");
     part(added, "not in the folder");
@@ -395,12 +401,15 @@ void check_points(const Prepared& pr) {
         ++bad;
       }
     }
-    fmt::print("  {} {}  M {} N {}{}\n", status, points[i].id, points[i].samples, points[i].rollouts, why);
+    fmt::print("  {} {}  M {} N {}{}\n", status, points[i].id, points[i].samples,
+               points[i].rollouts, why);
   }
   fs::remove_all(tmp);
   if (bad > 0)
-    throw ConfigError(fmt::format("{}: {} of the study's points have a config that does not load "
-                                  "(marked bad above)", pr.study.file.string(), bad));
+    throw ConfigError(
+        fmt::format("{}: {} of the study's points have a config that does not load "
+                    "(marked bad above)",
+                    pr.study.file.string(), bad));
 }
 
 }  // namespace ramppi::detail

@@ -43,20 +43,25 @@ struct TrackIndex;  // segment buckets for exact nearest-point queries (track.cp
 // A track is the controller's TrackGrid (the (e, s, h) grid the costs query, world_data.hpp)
 // plus the geometry it was made from, which the simulator's scoring and the plots use.
 struct Track : TrackGrid {
-  std::vector<float> xy;          // closed centreline polyline, x0 y0 x1 y1 ... (no repeated end point)
+  std::vector<float> xy;  // closed centreline polyline, x0 y0 x1 y1 ... (no repeated end point)
   std::vector<float> half_width;  // per point, m: min(left_width, right_width)
   std::vector<float> left_width;  // per point, m: from the point to the wall along the left normal
-  std::vector<float> right_width; // per point, m: from the point to the wall along the right normal
-  std::vector<float> s;           // per point, progress of the point, m (s[0] = 0)
+  std::vector<float>
+      right_width;       // per point, m: from the point to the wall along the right normal
+  std::vector<float> s;  // per point, progress of the point, m (s[0] = 0)
   std::string name;
 
   // Wall reference: empty = the walls are the band of half_width around xy itself. Otherwise the
   // drivable region is {p : dist(p, wall_xy) <= wall_half_width} (closed polyline, per point).
   std::vector<float> wall_xy;
   std::vector<float> wall_half_width;
-  float wall_length = 0;          // length of the wall reference, m (= length when it is xy)
+  float wall_length = 0;  // length of the wall reference, m (= length when it is xy)
 
   std::shared_ptr<const detail::TrackIndex> index;  // built by the make_* functions
+
+  // A generated track (track_generator.hpp): the track file that gives it, written beside a
+  // run's outputs as track.toml. Empty for a track read from a file.
+  std::string generated_toml;
 
   int size() const { return static_cast<int>(xy.size() / 2); }
 
@@ -80,28 +85,32 @@ struct RacingLineOptions {
   bool enabled = false;
   float smoothing_m = 0.33f;  // std of the Gaussian smoothing along the line, m
   int passes = 1;             // smooth-then-clamp passes; more = closer to the shortest line
-  float margin_m = 0.05f;    // the line keeps at least this far inside the walls, m
+  float margin_m = 0.05f;     // the line keeps at least this far inside the walls, m
 };
 
 struct TileTrackOptions {
-  float tile_m = 0.6f;            // tile side, m
-  float corner_radius_m = 0.3f;   // centreline radius of a quarter turn, m, in (0, tile/2]
-  float wall_m = 0.0522f;         // wall thickness on each side of a tile, m (0.087 of 0.6 m)
+  float tile_m = 0.6f;               // tile side, m
+  float corner_radius_m = 0.3f;      // centreline radius of a quarter turn, m, in (0, tile/2]
+  float wall_m = 0.0522f;            // wall thickness on each side of a tile, m (0.087 of 0.6 m)
   float origin_x = 0, origin_y = 0;  // lower-left corner of the move string's first tile, m
   int start_tile_i = 0, start_tile_j = 0;  // s = 0 on the entry edge of this tile (column,
                                            // row; the first tile is (0, 0))
-  bool reverse = false;           // drive the move string backwards
-  bool has_start_xy = false;      // instead of the start tile: s = 0 at the centreline point
-  float start_x = 0, start_y = 0; // nearest to (start_x, start_y)
-  float spacing_m = 0.01f;        // centreline point spacing, m
-  float cell_m = 0.01f;           // grid cell, m
-  float grid_margin_m = 0.3f;     // grid = bounding box of the walls + this margin, m
+  bool reverse = false;                    // drive the move string backwards
+  bool has_start_xy = false;       // instead of the start tile: s = 0 at the centreline point
+  float start_x = 0, start_y = 0;  // nearest to (start_x, start_y)
+  float spacing_m = 0.01f;         // centreline point spacing, m
+  float cell_m = 0.01f;            // grid cell, m
+  float grid_margin_m = 0.3f;      // grid = bounding box of the walls + this margin, m
   RacingLineOptions racing_line;
   std::string name = "tiles";
 };
 
 // Reads a track file (TOML, docs/tracks.md). Throws ConfigError "file:line:col: ...".
 Track load_track(const std::filesystem::path& file);
+// The same from the file's text; `source` names it in errors, `default_name` is the track's
+// name when the text gives none.
+Track parse_track(std::string_view text, const std::string& source,
+                  const std::string& default_name);
 
 // A track from a closed centreline (used as given, linearly between points; make it dense),
 // the walls at half_width (one value for all points, or one per point) on both sides.
@@ -123,10 +132,13 @@ std::vector<float> closed_spline(const std::vector<float>& xy, float spacing_m);
 // Obstacles (x, y, r triples) drawn uniformly over the drivable area: centres with wall
 // distance d >= lateral_margin (|e| <= h - lateral_margin for a centred centreline), at least
 // min_spacing apart, none within start_clearance metres of progress of the start line (both
-// sides). Deterministic from seed (Philox, purpose kRngScenario). Throws ConfigError when the
-// obstacles cannot be placed after many tries.
+// sides). With passage_m > 0, a draw is also refused when, with it, some cross-section of the
+// track (the normal line of a wall-reference point, wall to wall) would have no free stretch
+// of at least passage_m between the walls and the obstacles. Deterministic from seed (Philox,
+// purpose kRngScenario). Throws ConfigError when the obstacles cannot be placed after many tries.
 std::vector<float> random_obstacles(const Track& track, int count, float radius,
                                     unsigned long long seed, float min_spacing,
-                                    float start_clearance, float lateral_margin);
+                                    float start_clearance, float lateral_margin,
+                                    float passage_m = 0.f);
 
 }  // namespace ramppi

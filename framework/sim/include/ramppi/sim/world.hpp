@@ -20,6 +20,7 @@ struct RandomObstacleSettings {
   float min_spacing_m = -1.f;  // < 0: 4 radius_m
   float start_clearance_m = 1.f;
   float lateral_margin_m = 0.f;
+  float passage_m = 0.f;  // 0: no passage kept
 };
 const Settings<RandomObstacleSettings>& random_obstacle_settings();
 
