@@ -275,7 +275,9 @@ def main():
     ps = pairs(load(a.dir, a.track_key))
     if not ps:
         raise SystemExit("error: no track has both an RA-MPPI and an MPPI result")
-    dists = list(dict.fromkeys(p["disturbance"] for p in ps))
+    order = ["gaussian", "uniform", "impulse", "student_t"]  # the study's; others after, by name
+    dists = sorted(dict.fromkeys(p["disturbance"] for p in ps),
+                   key=lambda dn: (order.index(dn) if dn in order else len(order), dn))
     ps_by = [(dn, [p for p in ps if p["disturbance"] == dn]) for dn in dists]
     if len(dists) > 1:
         ps_by.append(("all (track x disturbance)", ps))
