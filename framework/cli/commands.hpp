@@ -55,6 +55,13 @@ struct StudyCliOptions {
 };
 int cmd_study(const StudyCliOptions& o);
 int cmd_plot(const std::string& dir);
+struct TrackGenerateOptions {
+  long long seed = -1;            // --seed (-1: the declared default)
+  std::vector<std::string> sets;  // --set key=value of [world.track.generated]
+  std::string out;
+};
+int cmd_track_generate(const TrackGenerateOptions& o);
+int cmd_track_check(const std::string& file);
 // The declared settings of every table, as the markdown docs/config.md holds.
 std::string settings_schema_markdown();
 int cmd_config(bool schema);

@@ -189,6 +189,22 @@ int main(int argc, char** argv) {
   run_point->excludes(collect)->excludes(status);
   collect->excludes(status);
 
+  auto* track = app.add_subcommand("track", "Generated tracks: generate one, check a track file");
+  track->require_subcommand(1);
+  TrackGenerateOptions tgo;
+  auto* generate = track->add_subcommand(
+      "generate", "Write a generated tile track (closed, never crossing itself) as a track file");
+  generate
+      ->add_option("--seed", tgo.seed, "Seed of the generator (the same track on every platform)")
+      ->check(whole_at_least(0));
+  generate->add_option("--set", tgo.sets,
+                       "key=value of [world.track.generated] (e.g. tiles_min=20, hairpins=false; "
+                       "`ramppi config --schema` lists them)");
+  generate->add_option("--out", tgo.out, "The track file to write (TOML)")->required();
+  std::string track_file;
+  auto* check = track->add_subcommand("check", "Load a track file and describe it");
+  check->add_option("file", track_file, "Track file (TOML, docs/tracks.md)")->required();
+
   bool schema = false;
   auto* config = app.add_subcommand(
       "config",
@@ -220,6 +236,8 @@ int main(int argc, char** argv) {
     if (*bench) return cmd_bench(bo);
     if (*study) return cmd_study(so);
     if (*plot) return cmd_plot(plot_dir);
+    if (*generate) return cmd_track_generate(tgo);
+    if (*check) return cmd_track_check(track_file);
     if (*config) return cmd_config(schema);
   } catch (const ramppi::ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
