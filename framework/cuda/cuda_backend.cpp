@@ -89,20 +89,24 @@ class CudaBackend final : public Backend {
     int devices = 0;
     RAMPPI_CU(d.cuDeviceGetCount(&devices));
     if (c.settings.cuda.device >= devices)
-      throw BackendError(fmt::format("controller.cuda.device = {}: this process sees {} CUDA device{} "
-                                     "(0 to {}; CUDA_VISIBLE_DEVICES and a Slurm allocation choose them)",
-                                     c.settings.cuda.device, devices, devices == 1 ? "" : "s", devices - 1));
+      throw BackendError(
+          fmt::format("controller.cuda.device = {}: this process sees {} CUDA device{} "
+                      "(0 to {}; CUDA_VISIBLE_DEVICES and a Slurm allocation choose them)",
+                      c.settings.cuda.device, devices, devices == 1 ? "" : "s", devices - 1));
     RAMPPI_CU(d.cuDeviceGet(&dev_, c.settings.cuda.device));
     int major = 0, minor = 0, smem_optin = 0;
     RAMPPI_CU(d.cuDeviceGetAttribute(&major, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MAJOR, dev_));
     RAMPPI_CU(d.cuDeviceGetAttribute(&minor, CU_DEVICE_ATTRIBUTE_COMPUTE_CAPABILITY_MINOR, dev_));
-    RAMPPI_CU(d.cuDeviceGetAttribute(&smem_optin, CU_DEVICE_ATTRIBUTE_MAX_SHARED_MEMORY_PER_BLOCK_OPTIN, dev_));
+    RAMPPI_CU(d.cuDeviceGetAttribute(&smem_optin,
+                                     CU_DEVICE_ATTRIBUTE_MAX_SHARED_MEMORY_PER_BLOCK_OPTIN, dev_));
     char name[256] = {0};
     RAMPPI_CU(d.cuDeviceGetName(name, sizeof name, dev_));
     device_name_ = name;
     RAMPPI_CU(d.cuDevicePrimaryCtxRetain(&ctx_, dev_));
     RAMPPI_CU(d.cuCtxSetCurrent(ctx_));
-    context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_init).count();
+    context_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() -
+                                                            t_init)
+                      .count();
 
     // The update's split: enough blocks to occupy the chip (two per SM) for small M, chunks of
     // at most 1024 samples for large M.
@@ -120,7 +124,24 @@ class CudaBackend final : public Backend {
           "offers {} KB: lower rollouts (at most about {})",
           N, smem_ / 1024, smem_optin / 1024, (smem_optin / 4 - K * nu - 36) / 4));
 
-    FusedSource src = generate_fused_source(c);
+    // Plain MPPI with too few samples to fill the chip is latency-bound along each sample's
+    // serial chain: the noise is then drawn by a separate kernel over all (m, k) first.
+    // controller.cuda.presample forces the choice.
+    const CudaSettings& cs = c.settings.cuda;
+    presample_ = N == 0 &&
+                 (cs.presample == CudaPresample::automatic ? M <= 16384
+                                                           : cs.presample == CudaPresample::on);
+    // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
+    // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
+    // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
+    // so split from N = 256 on. controller.cuda.risk_layout forces one.
+    split_ = N > 0 && (cs.risk_layout == CudaRiskLayout::automatic
+                           ? N >= 256
+                           : cs.risk_layout == CudaRiskLayout::split);
+    const FusedKernels kernels =
+        N > 0 ? (split_ ? FusedKernels::risk_split : FusedKernels::risk_block)
+              : (presample_ ? FusedKernels::mppi_presampled : FusedKernels::mppi);
+    FusedSource src = generate_fused_source(c, kernels);
     JitOptions opt;
     opt.arch = fmt::format("sm_{}{}", major, minor);
     opt.fast_math = c.settings.cuda.fast_math;
@@ -131,23 +152,14 @@ class CudaBackend final : public Backend {
     jit_cached_ = jit.from_cache;
     const auto t_load = std::chrono::steady_clock::now();
     RAMPPI_CU(d.cuModuleLoadData(&module_, jit.cubin.data()));
-    load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load).count();
-    // Plain MPPI with too few samples to fill the chip is latency-bound along each sample's
-    // serial chain: the noise is then drawn by a separate kernel over all (m, k) first.
-    // controller.cuda.presample forces the choice.
-    const CudaSettings& cs = c.settings.cuda;
-    presample_ = N == 0 && (cs.presample == CudaPresample::automatic ? M <= 16384
-                                                                      : cs.presample == CudaPresample::on);
-    RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_, N > 0 ? "ramppi_risk_kernel"
-                                                     : presample_ ? "ramppi_mppi_presampled_kernel"
-                                                                  : "ramppi_mppi_kernel"));
+    load_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_load)
+                   .count();
+    if (!split_)  // the split layout's module has its two kernels instead
+      RAMPPI_CU(d.cuModuleGetFunction(&k_main_, module_,
+                                      N > 0        ? "ramppi_risk_kernel"
+                                      : presample_ ? "ramppi_mppi_presampled_kernel"
+                                                   : "ramppi_mppi_kernel"));
     if (presample_) RAMPPI_CU(d.cuModuleGetFunction(&k_noise_, module_, "ramppi_noise_kernel"));
-    // RA-MPPI layout: "block" (one kernel, a block per sample) or "split" (controls, a flat
-    // grid of rollouts, then a block per sample for the risk stage). Measured on an H100
-    // (docs/benchmarks.md, version 4): block is faster at N = 100, split at N = 300 and 500,
-    // so split from N = 256 on. controller.cuda.risk_layout forces one.
-    split_ = N > 0 && (cs.risk_layout == CudaRiskLayout::automatic ? N >= 256
-                                                                   : cs.risk_layout == CudaRiskLayout::split);
     if (split_) {
       RAMPPI_CU(d.cuModuleGetFunction(&k_rollouts_, module_, "ramppi_rollouts_kernel"));
       // A block of 128 rollout threads spans at most this many samples, whose controls it
@@ -158,9 +170,11 @@ class CudaBackend final : public Backend {
         throw BackendError(fmt::format(
             "the split layout needs {} KB of shared memory per block for the controls of {} "
             "samples (horizon {}), the device offers {} KB: set controller.cuda.risk_layout = \"block\" or "
-            "more rollouts per sample", roll_smem_ / 1024, span, K, smem_optin / 1024));
+            "more rollouts per sample",
+            roll_smem_ / 1024, span, K, smem_optin / 1024));
       if (roll_smem_ > 48 * 1024)
-        RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(roll_smem_)));
+        RAMPPI_CU(d.cuFuncSetAttribute(k_rollouts_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES,
+                                       static_cast<int>(roll_smem_)));
       RAMPPI_CU(d.cuModuleGetFunction(&k_risk_stage_, module_, "ramppi_risk_stage_kernel"));
       // One thread per comparator of the sort (half the keys rounded up to a power of two):
       // at N = 300, 256 threads, so 8 blocks fit an SM and the M = 1024 blocks run in one wave
@@ -170,13 +184,16 @@ class CudaBackend final : public Backend {
       stage_threads_ = std::min(512, std::max(32, pairs));
       stage_smem_ = static_cast<size_t>(4 * N + 36) * 4;
       if (stage_smem_ > 48 * 1024)
-        RAMPPI_CU(d.cuFuncSetAttribute(k_risk_stage_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(stage_smem_)));
+        RAMPPI_CU(d.cuFuncSetAttribute(k_risk_stage_,
+                                       CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES,
+                                       static_cast<int>(stage_smem_)));
     }
     RAMPPI_CU(d.cuModuleGetFunction(&k_min_, module_, "ramppi_min_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_weights_, module_, "ramppi_weights_kernel"));
     RAMPPI_CU(d.cuModuleGetFunction(&k_final_, module_, "ramppi_finalize_kernel"));
-    if (N > 0 && smem_ > 48 * 1024)
-      RAMPPI_CU(d.cuFuncSetAttribute(k_main_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES, static_cast<int>(smem_)));
+    if (N > 0 && !split_ && smem_ > 48 * 1024)
+      RAMPPI_CU(d.cuFuncSetAttribute(k_main_, CU_FUNC_ATTRIBUTE_MAX_DYNAMIC_SHARED_SIZE_BYTES,
+                                     static_cast<int>(smem_)));
     upload_global("ramppi_settings", &set_, sizeof set_);
     upload_global("ramppi_params", src.params.data(), src.params.size());
 
@@ -196,7 +213,8 @@ class CudaBackend final : public Backend {
       dw.n_obstacles = w.n_obstacles();
     }
     RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_in_), sizeof(IterationInput)));
-    RAMPPI_CU(d.cuMemAllocHost(reinterpret_cast<void**>(&h_out_), sizeof(float) * (2 + kMaxControlDim)));
+    RAMPPI_CU(
+        d.cuMemAllocHost(reinterpret_cast<void**>(&h_out_), sizeof(float) * (2 + kMaxControlDim)));
     *h_in_ = IterationInput{};
     h_in_->ctx.world = dw;
     h_in_->ctx.state_dim = c.state_dim();
@@ -227,7 +245,8 @@ class CudaBackend final : public Backend {
     profile_ = c.settings.cuda.profile;
     if (profile_)
       for (auto& e : events_) RAMPPI_CU(d.cuEventCreate(&e, CU_EVENT_DEFAULT));
-    setup_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    setup_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
 
   ~CudaBackend() override {
@@ -238,11 +257,14 @@ class CudaBackend final : public Backend {
     if (h_in_) d.cuMemFreeHost(h_in_);
     if (graph_exec_) d.cuGraphExecDestroy(graph_exec_);
     if (profile_ && profiled_ > 0)
-      fmt::print(stderr, "ramppi cuda profile over {} iterations (mean ms): main {:.4f}{}, min {:.4f}, "
-                 "weights {:.4f}, finalize {:.4f}\n", profiled_, prof_ms_[0] / profiled_,
-                 split_ ? fmt::format(" (rollouts {:.4f}, risk stage {:.4f})", prof_ms_[4] / profiled_,
-                                      (prof_ms_[0] - prof_ms_[4]) / profiled_)
-                        : std::string(),
+      fmt::print(stderr,
+                 "ramppi cuda profile over {} iterations (mean ms): main {:.4f}{}, min {:.4f}, "
+                 "weights {:.4f}, finalize {:.4f}\n",
+                 profiled_, prof_ms_[0] / profiled_,
+                 split_
+                     ? fmt::format(" (rollouts {:.4f}, risk stage {:.4f})", prof_ms_[4] / profiled_,
+                                   (prof_ms_[0] - prof_ms_[4]) / profiled_)
+                     : std::string(),
                  prof_ms_[1] / profiled_, prof_ms_[2] / profiled_, prof_ms_[3] / profiled_);
     if (h_out_) d.cuMemFreeHost(h_out_);
     // The module stays loaded with the primary context until process exit: unloading it under a live context crashes at exit.
@@ -251,17 +273,21 @@ class CudaBackend final : public Backend {
   std::string name() const override { return "cuda"; }
   std::string info() const override {
     const std::string shape =
-        split_ ? fmt::format("split layout: rollouts {} blocks x 128 threads, risk stage {} blocks x {} threads",
-                             (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M, stage_threads_)
+        split_
+            ? fmt::format(
+                  "split layout: rollouts {} blocks x 128 threads, risk stage {} blocks x {} threads",
+                  (static_cast<long long>(set_.M) * (set_.N + 1) + 127) / 128, set_.M,
+                  stage_threads_)
         : set_.N > 0 ? fmt::format("risk kernel {} blocks x {} threads", set_.M, threads_)
-                   : fmt::format("{} kernel {} blocks x 128 threads",
-                                 presample_ ? "noise kernel + presampled rollout" : "rollout",
-                                 (set_.M + 127) / 128);
-    return fmt::format("cuda on {}: driver load + cuInit {:.1f} ms, context {:.1f} ms, fused kernel {} in "
-                       "{:.1f} ms, module load {:.1f} ms, backend ready in {:.1f} ms; {}, update {} "
-                       "blocks of {} samples",
-                       device_name_, init_ms_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
-                       jit_ms_, load_ms_, setup_ms_, shape, set_.blocks, set_.chunk);
+                     : fmt::format("{} kernel {} blocks x 128 threads",
+                                   presample_ ? "noise kernel + presampled rollout" : "rollout",
+                                   (set_.M + 127) / 128);
+    return fmt::format(
+        "cuda on {}: driver load + cuInit {:.1f} ms, context {:.1f} ms, fused kernel {} in "
+        "{:.1f} ms, module load {:.1f} ms, backend ready in {:.1f} ms; {}, update {} "
+        "blocks of {} samples",
+        device_name_, init_ms_, context_ms_, jit_cached_ ? "read from the cache" : "JIT-compiled",
+        jit_ms_, load_ms_, setup_ms_, shape, set_.blocks, set_.chunk);
   }
 
   void reset(std::span<const float> v) override {
@@ -326,7 +352,8 @@ class CudaBackend final : public Backend {
     get(d_U_, u, static_cast<size_t>(K) * nu * M);
     out.controls.resize(u.size());
     for (int i = 0; i < K * nu; ++i)
-      for (int m = 0; m < M; ++m) out.controls[static_cast<size_t>(m) * K * nu + i] = u[static_cast<size_t>(i) * M + m];
+      for (int m = 0; m < M; ++m)
+        out.controls[static_cast<size_t>(m) * K * nu + i] = u[static_cast<size_t>(i) * M + m];
     out.min_cost = h_out_[0];
     const float total = h_out_[1];
     out.degenerate = !(total > 0.f);
@@ -354,30 +381,35 @@ class CudaBackend final : public Backend {
       CUdeviceptr Lb = d_L_.get(), Pb = d_P_.get();
       void* roll_args[] = {&in, &V, &U, &S, &Lb, &Pb};
       const long long threads = static_cast<long long>(set_.M) * (set_.N + 1);
-      RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1, 128, 1, 1,
-                                 static_cast<unsigned>(roll_smem_), stream_, roll_args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_rollouts_, static_cast<unsigned>((threads + 127) / 128), 1, 1,
+                                 128, 1, 1, static_cast<unsigned>(roll_smem_), stream_, roll_args,
+                                 nullptr));
       if (events) RAMPPI_CU(d.cuEventRecord(events_[5], stream_));
       void* stage_args[] = {&Lb, &Pb, &S, &rho, &St};
-      RAMPPI_CU(d.cuLaunchKernel(k_risk_stage_, set_.M, 1, 1, stage_threads_, 1, 1, static_cast<unsigned>(stage_smem_),
-                                 stream_, stage_args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_risk_stage_, set_.M, 1, 1, stage_threads_, 1, 1,
+                                 static_cast<unsigned>(stage_smem_), stream_, stage_args, nullptr));
     } else if (set_.N > 0) {
       void* args[] = {&in, &V, &U, &S, &rho, &St};
-      RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1, static_cast<unsigned>(smem_),
-                                 stream_, args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, set_.M, 1, 1, threads_, 1, 1,
+                                 static_cast<unsigned>(smem_), stream_, args, nullptr));
     } else if (presample_) {
       CUdeviceptr E = d_E_.get();
       void* noise_args[] = {&in, &E};
       const unsigned n = static_cast<unsigned>(set_.M) * static_cast<unsigned>(set_.K);
-      RAMPPI_CU(d.cuLaunchKernel(k_noise_, (n + 255) / 256, 1, 1, 256, 1, 1, 0, stream_, noise_args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_noise_, (n + 255) / 256, 1, 1, 256, 1, 1, 0, stream_, noise_args,
+                                 nullptr));
       void* args[] = {&in, &V, &E, &U, &S, &St};
-      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args,
+                                 nullptr));
     } else {
       void* args[] = {&in, &V, &U, &S, &St};
-      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args, nullptr));
+      RAMPPI_CU(d.cuLaunchKernel(k_main_, (set_.M + 127) / 128, 1, 1, 128, 1, 1, 0, stream_, args,
+                                 nullptr));
     }
     if (events) RAMPPI_CU(d.cuEventRecord(events_[1], stream_));
     void* min_args[] = {&St, &pmin};
-    RAMPPI_CU(d.cuLaunchKernel(k_min_, set_.blocks, 1, 1, 256, 1, 1, 0, stream_, min_args, nullptr));
+    RAMPPI_CU(
+        d.cuLaunchKernel(k_min_, set_.blocks, 1, 1, 256, 1, 1, 0, stream_, min_args, nullptr));
     if (events) RAMPPI_CU(d.cuEventRecord(events_[2], stream_));
     void* w_args[] = {&St, &U, &pmin, &w, &pw, &pwu};
     RAMPPI_CU(d.cuLaunchKernel(k_weights_, set_.blocks, 1, 1, 256, 1, 1, set_.chunk * 4, stream_,
@@ -394,7 +426,8 @@ class CudaBackend final : public Backend {
     size_t size = 0;
     RAMPPI_CU(driver().cuModuleGetGlobal(&p, &size, module_, name));
     if (size < bytes)
-      throw BackendError(fmt::format("fused module: {} holds {} bytes, {} needed", name, size, bytes));
+      throw BackendError(
+          fmt::format("fused module: {} holds {} bytes, {} needed", name, size, bytes));
     RAMPPI_CU(driver().cuMemcpyHtoD(p, data, bytes));
   }
 
@@ -412,8 +445,8 @@ class CudaBackend final : public Backend {
   CUstream stream_ = nullptr;
   int threads_ = 128;
   size_t smem_ = 0;
-  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_L_, d_P_, d_S_, d_rho_, d_St_, d_w_, d_pmin_,
-      d_pw_, d_pwu_, d_out_;
+  DeviceBuffer grid_, obstacles_, d_in_, d_V_, d_Vplus_, d_U_, d_E_, d_L_, d_P_, d_S_, d_rho_,
+      d_St_, d_w_, d_pmin_, d_pw_, d_pwu_, d_out_;
   IterationInput* h_in_ = nullptr;
   CUgraphExec graph_exec_ = nullptr;
   bool profile_ = false;

@@ -11,49 +11,66 @@ namespace ramppi::cuda {
 namespace {
 
 // Each plugin instance's parameters reach the kernels one of two ways:
-//  - baked (default): a generated inline function returns the Params with every value as a
-//    literal, so the compiler folds them (an index parameter such as x_index then selects a
-//    register instead of forcing the state into local memory); changing a value recompiles
-//    (cached per source);
-//  - constant (controller.cuda.params = "constant"): one constant-memory blob read at run time.
+//  - constant (default): every float (and float list entry) and every cost weight is read
+//    from the constant-memory blob `ramppi_params` at run time, so a new value compiles
+//    nothing (the source, and so the cached cubin, stays the same); int, enum and bool
+//    parameters (indices, counts, the integrator: what selects code paths and registers) stay
+//    literals, so an index such as x_index still selects a register instead of forcing the
+//    state into local memory;
+//  - baked (controller.cuda.params = "baked"): every value a literal, which the compiler folds;
+//    a new value compiles a new kernel (cached per source).
 struct Blob {
-  bool baked = true;
+  bool baked = false;
   std::vector<unsigned char> bytes;
   std::string defs;
   int count = 0;
+  // The expression of a float: a literal (baked) or its constant-memory word.
+  std::string value(float v, size_t at) const {
+    if (baked) return fmt::format("{:#.9g}f", v);
+    return fmt::format("ramppi_param({})", at);
+  }
+  size_t reserve(const void* data, size_t size) {
+    const size_t off = (bytes.size() + 15) / 16 * 16;
+    bytes.resize(off + std::max<size_t>(size, 1));
+    std::copy_n(static_cast<const unsigned char*>(data), size, bytes.data() + off);
+    return off;
+  }
+  // A cost weight.
+  std::string weight(float w) { return value(w, reserve(&w, sizeof w)); }
   // Appends one instance; returns the C++ expression of its Params.
   std::string add(const PluginInstance& p) {
-    const size_t off = (bytes.size() + 15) / 16 * 16;
-    bytes.resize(off + std::max<size_t>(p.params_size(), 1));
-    std::copy_n(static_cast<const unsigned char*>(p.params()), p.params_size(), bytes.data() + off);
+    const size_t off = reserve(p.params(), p.params_size());
     const PluginDescriptor& d = p.descriptor();
-    if (!baked)
-      return fmt::format("(*reinterpret_cast<const {0}::Params*>(ramppi_params + {1}))", d.device_type, off);
     const std::string fn = fmt::format("ramppi_p{}", count++);
     const auto* base = static_cast<const unsigned char*>(p.params());
-    std::string body = fmt::format("__device__ __forceinline__ {0}::Params {1}() {{\n  {0}::Params p{{}};\n",
-                                   d.device_type, fn);
-    auto f = [](float v) { return fmt::format("{:#.9g}f", v); };
+    std::string body =
+        fmt::format("__device__ __forceinline__ {0}::Params {1}() {{\n  {0}::Params p{{}};\n",
+                    d.device_type, fn);
     for (int i = 0; i < d.n_params; ++i) {
       const ParamSpec& sp = d.params[i];
       const unsigned char* at = base + sp.offset;
       switch (sp.type) {
         case ParamType::Float:
-          body += fmt::format("  p.{} = {};\n", sp.name, f(*reinterpret_cast<const float*>(at)));
+          body += fmt::format("  p.{} = {};\n", sp.name,
+                              value(*reinterpret_cast<const float*>(at), off + sp.offset));
           break;
         case ParamType::Int:
         case ParamType::Enum:
           body += fmt::format("  p.{} = {};\n", sp.name, *reinterpret_cast<const int*>(at));
           break;
         case ParamType::Bool:
-          body += fmt::format("  p.{} = {};\n", sp.name, *reinterpret_cast<const bool*>(at) ? "true" : "false");
+          body += fmt::format("  p.{} = {};\n", sp.name,
+                              *reinterpret_cast<const bool*>(at) ? "true" : "false");
           break;
         case ParamType::FloatList: {
           const int n = *reinterpret_cast<const int*>(base + sp.count_offset);
           for (int j = 0; j < n; ++j)
-            body += fmt::format("  p.{}[{}] = {};\n", sp.name, j, f(reinterpret_cast<const float*>(at)[j]));
-          body += fmt::format("  *reinterpret_cast<int*>(reinterpret_cast<unsigned char*>(&p) + {}) = {};\n",
-                              sp.count_offset, n);
+            body += fmt::format("  p.{}[{}] = {};\n", sp.name, j,
+                                value(reinterpret_cast<const float*>(at)[j],
+                                      off + sp.offset + 4 * j));
+          body += fmt::format(
+              "  *reinterpret_cast<int*>(reinterpret_cast<unsigned char*>(&p) + {}) = {};\n",
+              sp.count_offset, n);
           break;
         }
       }
@@ -65,25 +82,41 @@ struct Blob {
 
 std::string cost_sum(const std::vector<CostTerm>& terms, Blob& blob, bool terminal) {
   std::string body = "  float q = 0.f;\n";
-  for (const CostTerm& t : terms)
-    body += fmt::format("  q += {:#.9g}f * {}::cost({}, ctx, x, {}, k);\n", t.weight,
-                        t.plugin.descriptor().device_type, blob.add(t.plugin),
-                        terminal ? "nullptr" : "u");
+  for (const CostTerm& t : terms) {
+    const std::string weight = blob.weight(t.weight);
+    const std::string params = blob.add(t.plugin);
+    body += fmt::format("  q += {} * {}::cost({}, ctx, x, {}, k);\n", weight,
+                        t.plugin.descriptor().device_type, params, terminal ? "nullptr" : "u");
+  }
   return body + "  return q;\n";
 }
 
 }  // namespace
 
-FusedSource generate_fused_source(const ControllerConfig& c) {
+FusedSource generate_fused_source(const ControllerConfig& c, FusedKernels kernels) {
   FusedSource out;
   Blob blob;
   blob.baked = c.settings.cuda.params == CudaParams::baked;
   const auto& dyn = *c.dynamics.descriptor().dynamics;
   std::string s;
-  s += "// ramppi fused pipeline, generated from " + c.source.string() + "\n";
+  // Nothing of the config file itself (its path, float values unless baked) is in the text:
+  // configs that differ only there share one cached cubin.
+  s += "// ramppi fused pipeline\n";
+  // Only the entry points the backend launches (pipeline.cuh): each RA-MPPI or MPPI rollout
+  // kernel inlines every plugin, and compiling the ones a layout does not use cost most of
+  // the compile (docs/benchmarks.md).
+  const bool every = kernels == FusedKernels::all;
+  s += fmt::format(
+      "#define RAMPPI_KERNEL_MPPI {}\n#define RAMPPI_KERNEL_MPPI_PRESAMPLED {}\n"
+      "#define RAMPPI_KERNEL_RISK_BLOCK {}\n#define RAMPPI_KERNEL_RISK_SPLIT {}\n",
+      int(every || kernels == FusedKernels::mppi),
+      int(every || kernels == FusedKernels::mppi_presampled),
+      int(every || kernels == FusedKernels::risk_block),
+      int(every || kernels == FusedKernels::risk_split));
   s += fmt::format("#define RAMPPI_NX {}\n#define RAMPPI_NU {}\n", dyn.state_dim, dyn.control_dim);
   // x+ = f(x, u) + g w: the nominal rollout can share the disturbed rollouts' loop (w = 0).
-  s += fmt::format("#define RAMPPI_ADDITIVE_DISTURBANCE {}\n", dyn.has_custom_disturbed_step ? 0 : 1);
+  s += fmt::format("#define RAMPPI_ADDITIVE_DISTURBANCE {}\n",
+                   dyn.has_custom_disturbed_step ? 0 : 1);
   s += "#include \"hd.hpp\"\n#include \"philox.hpp\"\n#include \"world.hpp\"\n"
        "#include \"integrators.hpp\"\n#include \"risk_stage.hpp\"\n#include \"block_samples.cuh\"\n"
        "#include \"pipeline_settings.hpp\"\n";
@@ -132,13 +165,19 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
         "__device__ __forceinline__ void hook_disturbed_step(const float* x, const float* u, const float* w, "
         "const float* g, float dt, float* xn) {{\n  ramppi::additive_disturbed_step<{}>({}, x, u, w, g, dt, xn);\n}}\n",
         c.dynamics.descriptor().device_type, dyn_params);
-  hooks += "__device__ __forceinline__ float hook_running(const ramppi::CostContext& ctx, const float* x, "
-           "const float* u, int k) {\n" + cost_sum(c.running, blob, false) + "}\n";
-  hooks += "__device__ __forceinline__ float hook_terminal(const ramppi::CostContext& ctx, const float* x, "
-           "int k) {\n" + cost_sum(c.terminal, blob, true) + "}\n";
+  hooks +=
+      "__device__ __forceinline__ float hook_running(const ramppi::CostContext& ctx, const float* x, "
+      "const float* u, int k) {\n" +
+      cost_sum(c.running, blob, false) + "}\n";
+  hooks +=
+      "__device__ __forceinline__ float hook_terminal(const ramppi::CostContext& ctx, const float* x, "
+      "int k) {\n" +
+      cost_sum(c.terminal, blob, true) + "}\n";
   if (risk) {
-    hooks += "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext& ctx, const float* x, "
-             "const float* u, int k) {\n" + cost_sum(c.risk_costs, blob, false) + "}\n";
+    hooks +=
+        "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext& ctx, const float* x, "
+        "const float* u, int k) {\n" +
+        cost_sum(c.risk_costs, blob, false) + "}\n";
     hooks += fmt::format(
         "__device__ __forceinline__ void hook_noise(ramppi::RngStream& rng, float* w) {{\n"
         "  {}::sample({}, rng, RAMPPI_NX, w);\n}}\n",
@@ -148,14 +187,17 @@ FusedSource generate_fused_source(const ControllerConfig& c) {
         "  return {}::evaluate({}, s);\n}}\n",
         c.risk_metric.descriptor().device_type, blob.add(c.risk_metric));
   } else {
-    hooks += "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext&, const float*, "
-             "const float*, int) { return 0.f; }\n"
-             "__device__ __forceinline__ void hook_noise(ramppi::RngStream&, float* w) {\n"
-             "  for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;\n}\n"
-             "__device__ __forceinline__ float hook_risk(const ramppi::BlockSamples&) { return 0.f; }\n";
+    hooks +=
+        "__device__ __forceinline__ float hook_risk_cost(const ramppi::CostContext&, const float*, "
+        "const float*, int) { return 0.f; }\n"
+        "__device__ __forceinline__ void hook_noise(ramppi::RngStream&, float* w) {\n"
+        "  for (int i = 0; i < RAMPPI_NX; ++i) w[i] = 0.f;\n}\n"
+        "__device__ __forceinline__ float hook_risk(const ramppi::BlockSamples&) { return 0.f; }\n";
   }
   const size_t blob_size = std::max<size_t>((blob.bytes.size() + 15) / 16 * 16, 16);
   s += fmt::format("__constant__ __align__(16) unsigned char ramppi_params[{}];\n", blob_size);
+  s += "__device__ __forceinline__ float ramppi_param(int at) {\n"
+       "  return *reinterpret_cast<const float*>(ramppi_params + at);\n}\n";
   s += "__constant__ ramppi::PipelineSettings ramppi_settings;\n";
   s += blob.defs;
   s += hooks;

@@ -34,15 +34,19 @@ const Settings<ControllerSettings>& controller_settings() {
           .integer("samples", &CS::samples, "", "M, sampled control sequences (paper: 1024)",
                    closed(1, 1 << 24))
           .integer("rollouts", &CS::rollouts, "",
-                   "N, disturbed rollouts per sample; 0 = plain MPPI (paper: 300)", closed(0, 65536))
-          .integer("horizon", &CS::horizon, "steps", "K, steps of dt_s (paper: 30)", closed(1, 100000))
+                   "N, disturbed rollouts per sample; 0 = plain MPPI (paper: 300)",
+                   closed(0, 65536))
+          .integer("horizon", &CS::horizon, "steps", "K, steps of dt_s (paper: 30)",
+                   closed(1, 100000))
           .number("dt_s", &CS::dt_s, "s", "DT, the controller step (paper: 0.02)", greater_than(0))
           .number("lambda", &CS::lambda, "", "inverse temperature of the weights (paper: 0.35)",
                   greater_than(0))
           .number("gamma", &CS::gamma, "", "control-cost weight of the paper's (3), in [0, lambda]",
                   at_least(0))
-          .number("eta", &CS::eta, "", "fraction of zero-mean samples (paper: 0.2)", closed_open(0, 1))
-          .integer("seed", &CS::seed, "", "seed of every random number of the controller", at_least(0))
+          .number("eta", &CS::eta, "", "fraction of zero-mean samples (paper: 0.2)",
+                  closed_open(0, 1))
+          .integer("seed", &CS::seed, "", "seed of every random number of the controller",
+                   at_least(0))
           .flag("shift", &CS::shift, "warm start: shift the mean sequence one step after use")
           .choice("exploration", &CS::exploration, {"white", "integrated"},
                   "eps_k ~ N(0, Sigma_eps) per step (white, the paper), or eps_k = eps_{k-1} + "
@@ -71,10 +75,12 @@ const Settings<ControllerSettings>& controller_settings() {
           .rule([](const CS& s, const ValidateContext& ctx) -> std::optional<SettingIssue> {
             const int nu = ctx.control_dim;
             if (!s.control_std.empty() && !s.control_cov.empty())
-              return SettingIssue{"control_cov", "give either control_std or control_cov, not both"};
+              return SettingIssue{"control_cov",
+                                  "give either control_std or control_cov, not both"};
             if (s.control_std.empty() && s.control_cov.empty())
-              return SettingIssue{"", "[controller] needs control_std = [...] or control_cov = "
-                                      "[[...], ...] (Sigma_eps)"};
+              return SettingIssue{"",
+                                  "[controller] needs control_std = [...] or control_cov = "
+                                  "[[...], ...] (Sigma_eps)"};
             if (!s.control_std.empty() && s.control_std.size() != static_cast<size_t>(nu))
               return SettingIssue{"control_std", fmt::format("needs {} numbers (one per control), "
                                                              "got {}",
@@ -96,8 +102,9 @@ const Settings<ControllerSettings>& controller_settings() {
           .rule([](const CS& s, const ValidateContext& ctx) -> std::optional<SettingIssue> {
             const int nu = ctx.control_dim;
             if (s.u_min.empty() || s.u_max.empty())
-              return SettingIssue{"", "[controller] needs u_min and u_max (control limits, one "
-                                      "number per control)"};
+              return SettingIssue{"",
+                                  "[controller] needs u_min and u_max (control limits, one "
+                                  "number per control)"};
             if (auto i = sized(s.u_min, "u_min", nu, "one per control component")) return i;
             if (auto i = sized(s.u_max, "u_max", nu, "one per control component")) return i;
             for (int j = 0; j < nu; ++j)
@@ -142,19 +149,21 @@ const Settings<CudaSettings>& cuda_settings() {
                   "plain MPPI: draw the exploration noise in a kernel of its own first; auto = on "
                   "up to M = 16384")
           .choice("params", &C::params, {"baked", "constant"},
-                  "plugin parameters and cost weights as literals in the kernel source (baked: "
-                  "the compiler folds them, a new value compiles a new kernel) or in constant "
-                  "memory")
+                  "constant: float plugin parameters and cost weights in constant memory, read at "
+                  "run time, so a new value needs no compile (int, enum and bool parameters stay "
+                  "literals); baked: every value a literal the compiler folds, a new value "
+                  "compiles a new kernel (docs/benchmarks.md has the difference in speed)")
           .integer("max_registers", &C::max_registers, "",
                    "--maxrregcount of the fused kernels; 0 = the compiler's choice", closed(0, 255))
           .text("extra_flags", &C::extra_flags,
                 "more NVRTC options, space-separated (e.g. \"--ftz=true --prec-div=false\"); "
                 "part of the kernel cache key")
           .flag("profile", &C::profile, "time each kernel with CUDA events (bench prints them)")
-          .integer("device", &C::device, "",
-                   "the CUDA device the controller runs on: its index among the visible devices "
-                   "(CUDA_VISIBLE_DEVICES, a Slurm allocation); `ramppi study --gpus` sets it per run",
-                   closed(0, 1023));
+          .integer(
+              "device", &C::device, "",
+              "the CUDA device the controller runs on: its index among the visible devices "
+              "(CUDA_VISIBLE_DEVICES, a Slurm allocation); `ramppi study --gpus` sets it per run",
+              closed(0, 1023));
   return table;
 }
 
@@ -178,20 +187,24 @@ void finalize_settings(ControllerSettings& s, int nu) {
 
 void check_controller_config(const ControllerConfig& c, const std::string& origin) {
   if (!c.dynamics.valid())
-    throw ConfigError(fmt::format("{}: the config has no dynamics plugin: set [dynamics] plugin", origin));
+    throw ConfigError(
+        fmt::format("{}: the config has no dynamics plugin: set [dynamics] plugin", origin));
   const ValidateContext ctx{c.state_dim(), c.control_dim()};
   controller_settings().require_valid(c.settings, ctx, origin);
   cuda_settings().require_valid(c.settings.cuda, ctx, origin);
   if (c.settings.u_init.empty())
-    throw ConfigError(fmt::format("{}: controller.u_init is empty: call finalize_settings()", origin));
+    throw ConfigError(
+        fmt::format("{}: controller.u_init is empty: call finalize_settings()", origin));
   if (c.risk.enabled) {
     risk_settings().require_valid(c.risk, ctx, origin);
     if (!c.risk_metric.valid())
-      throw ConfigError(fmt::format("{}: controller.risk: a risk stage needs a risk plugin", origin));
+      throw ConfigError(
+          fmt::format("{}: controller.risk: a risk stage needs a risk plugin", origin));
     if (c.risk_costs.empty())
       throw ConfigError(fmt::format("{}: a risk-aware controller needs risk costs", origin));
     if (!c.disturbance.noise.valid())
-      throw ConfigError(fmt::format("{}: a risk-aware controller needs a disturbance (noise plugin)", origin));
+      throw ConfigError(
+          fmt::format("{}: a risk-aware controller needs a disturbance (noise plugin)", origin));
   }
 }
 
@@ -208,16 +221,20 @@ std::vector<std::string> SettingsSchema::keys() const {
 }
 
 std::string SettingsSchema::markdown() const {
-  static const char* type_names[] = {"float", "integer", "bool", "string (one of)", "string", "list of floats", "list of integers", "list of strings"};
-  std::string o = fmt::format("`[{}]`: {}.\n\n| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n",
-                              table_, doc_);
+  static const char* type_names[] = {
+      "float",          "integer",          "bool",           "string (one of)", "string",
+      "list of floats", "list of integers", "list of strings"};
+  std::string o = fmt::format(
+      "`[{}]`: {}.\n\n| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n",
+      table_, doc_);
   for (const auto& s : specs_) {
     std::string range = range_text(s.range);
     if (s.type == SettingType::Enum) {
       range.clear();
       for (size_t i = 0; i < s.choices.size(); ++i)
         range += fmt::format("{}`\"{}\"`", i ? ", " : "", s.choices[i]);
-    } else if ((s.type == SettingType::FloatList || s.type == SettingType::IntList) && !range.empty()) {
+    } else if ((s.type == SettingType::FloatList || s.type == SettingType::IntList) &&
+               !range.empty()) {
       range = "each " + range;
     }
     o += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", s.key,

@@ -4,9 +4,9 @@
 #include <doctest/doctest.h>
 #include <fmt/format.h>
 
-#include "ramppi/sim/world.hpp"
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/sim/world.hpp"
 
 #ifdef RAMPPI_HAVE_CUDA
 TEST_CASE("every shipped plugin's device code compiles into a fused kernel (NVRTC, sm_90)") {
@@ -16,6 +16,13 @@ TEST_CASE("every shipped plugin's device code compiles into a fused kernel (NVRT
     std::string log;
     CHECK_NOTHROW(log = ramppi::cuda_compile_check(config, "sm_90"));
   }
+}
+
+TEST_CASE("the fused kernels compile with every parameter value baked in as a literal") {
+  auto config = ramppi::parse_world_config(ramppi::test::cuda_configs().front().second,
+                                           "baked.toml", RAMPPI_SOURCE_DIR "/configs");
+  config.settings.cuda.params = ramppi::CudaParams::baked;
+  CHECK_NOTHROW(ramppi::cuda_compile_check(config, "sm_90"));
 }
 
 TEST_CASE("a JIT compile error names the plugin and shows the compiler's log") {

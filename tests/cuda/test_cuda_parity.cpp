@@ -12,11 +12,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <utility>
 
-#include "ramppi/sim/world.hpp"
+#include <fmt/format.h>
+#include <unistd.h>
+
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
+#include "ramppi/sim/world.hpp"
 
 namespace {
 
@@ -50,45 +57,49 @@ TEST_CASE("CPU and CUDA backends agree for every shipped plugin") {
   }
   // Both RA-MPPI kernel layouts (controller.cuda.risk_layout), each against the CPU backend.
   for (const auto layout : {ramppi::CudaRiskLayout::block, ramppi::CudaRiskLayout::split})
-  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
-    CAPTURE(name);
-    CAPTURE(static_cast<int>(layout));
-    auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
-    gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
-    gpu_cfg.settings.cuda.risk_layout = layout;
-    if (layout == ramppi::CudaRiskLayout::split && !gpu_cfg.risk.enabled) continue;  // MPPI: one layout
-    const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
-    const bool counting = name.rfind("chance", 0) == 0;
-    ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
-    std::vector<float> x(cpu.state_dim(), 0.f);
-    if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
-    if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
-    if (cpu.state_dim() == 1) x = {0.f};
-    for (int it = 0; it < 3; ++it) {
-      const auto uc = cpu.compute(x), ug = gpu.compute(x);
-      const auto& dc = cpu.diagnostics();
-      const auto& dg = gpu.diagnostics();
-      float du = 0, dS = 0, drho = 0, dctl = 0;
-      for (size_t i = 0; i < dc.controls.size(); ++i) du = std::max(du, std::abs(dc.controls[i] - dg.controls[i]));
-      for (size_t m = 0; m < dc.cost.size(); ++m) {
-        dS = std::max(dS, rel(dc.cost[m], dg.cost[m]));
-        drho = std::max(drho, counting ? std::abs(dc.risk[m] - dg.risk[m]) : rel(dc.risk[m], dg.risk[m]));
+    for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+      CAPTURE(name);
+      CAPTURE(static_cast<int>(layout));
+      auto cpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+      auto gpu_cfg = ramppi::parse_world_config(text, name, RAMPPI_SOURCE_DIR "/configs");
+      gpu_cfg.settings.backend = ramppi::BackendKind::cuda;
+      gpu_cfg.settings.cuda.risk_layout = layout;
+      if (layout == ramppi::CudaRiskLayout::split && !gpu_cfg.risk.enabled)
+        continue;  // MPPI: one layout
+      const int N = cpu_cfg.risk.enabled ? cpu_cfg.settings.rollouts : 0;
+      const bool counting = name.rfind("chance", 0) == 0;
+      ramppi::Controller cpu(std::move(cpu_cfg)), gpu(std::move(gpu_cfg));
+      std::vector<float> x(cpu.state_dim(), 0.f);
+      if (cpu.state_dim() == 6) x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+      if (cpu.state_dim() == 3) x = {2.1f, 1.6f, -1.5708f};
+      if (cpu.state_dim() == 1) x = {0.f};
+      for (int it = 0; it < 3; ++it) {
+        const auto uc = cpu.compute(x), ug = gpu.compute(x);
+        const auto& dc = cpu.diagnostics();
+        const auto& dg = gpu.diagnostics();
+        float du = 0, dS = 0, drho = 0, dctl = 0;
+        for (size_t i = 0; i < dc.controls.size(); ++i)
+          du = std::max(du, std::abs(dc.controls[i] - dg.controls[i]));
+        for (size_t m = 0; m < dc.cost.size(); ++m) {
+          dS = std::max(dS, rel(dc.cost[m], dg.cost[m]));
+          drho = std::max(drho, counting ? std::abs(dc.risk[m] - dg.risk[m])
+                                         : rel(dc.risk[m], dg.risk[m]));
+        }
+        for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
+        CAPTURE(it);
+        CAPTURE(du);
+        CAPTURE(dS);
+        CAPTURE(drho);
+        CAPTURE(dctl);
+        // Iteration 0 samples around the same V; later V carries the previous weights' rounding.
+        CHECK(du <= (it == 0 ? 1e-5f : 1e-4f));
+        CHECK(dS <= 1e-3f);
+        if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
+        CHECK(dctl <= 2e-2f);
+        MESSAGE(name << " it " << it << ": max |dU| " << du << ", rel dS " << dS << ", drho "
+                     << drho << ", |du0| " << dctl);
       }
-      for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
-      CAPTURE(it);
-      CAPTURE(du);
-      CAPTURE(dS);
-      CAPTURE(drho);
-      CAPTURE(dctl);
-      // Iteration 0 samples around the same V; later V carries the previous weights' rounding.
-      CHECK(du <= (it == 0 ? 1e-5f : 1e-4f));
-      CHECK(dS <= 1e-3f);
-      if (N > 0) CHECK(drho <= (counting ? 2.f / N + 1e-6f : 1e-3f));
-      CHECK(dctl <= 2e-2f);
-      MESSAGE(name << " it " << it << ": max |dU| " << du << ", rel dS " << dS << ", drho " << drho << ", |du0| " << dctl);
     }
-  }
 }
 
 TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
@@ -99,7 +110,8 @@ TEST_CASE("CUDA backend: plain MPPI and a large M agree with the CPU backend") {
   }
   std::string text = ramppi::test::cuda_configs().front().second;
   text.replace(text.find("rollouts = 64"), 13, "rollouts = 0");
-  text.replace(text.find("samples = 256"), 13, "samples = 5000");  // several update blocks, a ragged tail
+  text.replace(text.find("samples = 256"), 13,
+               "samples = 5000");  // several update blocks, a ragged tail
   auto a = ramppi::parse_world_config(text, "mppi");
   auto b = ramppi::parse_world_config(text, "mppi");
   b.settings.backend = ramppi::BackendKind::cuda;
@@ -127,8 +139,11 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     return;
   }
   const char* bench = RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml";
-  for (const bool fast : {false, true}) {
+  // Float parameters in constant memory (the default), precise and fast; all baked, precise.
+  for (const auto& [fast, baked] :
+       {std::pair{false, false}, std::pair{true, false}, std::pair{false, true}}) {
     CAPTURE(fast);
+    CAPTURE(baked);
     auto a = ramppi::load_world_config(bench);
     auto b = ramppi::load_world_config(bench);
     for (auto* c : {&a, &b}) {  // smaller, as `ramppi bench --samples --rollouts` does
@@ -138,6 +153,7 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     a.settings.backend = ramppi::BackendKind::cpu;
     b.settings.backend = ramppi::BackendKind::cuda;
     b.settings.cuda.fast_math = fast;
+    b.settings.cuda.params = baked ? ramppi::CudaParams::baked : ramppi::CudaParams::constant;
     ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
     const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
     const auto uc = cpu.compute(x), ug = gpu.compute(x);
@@ -160,10 +176,10 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     const double drho = std::abs(rc - rg) / std::max(1.0, std::abs(rc));
     float dctl = 0;
     for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
-    const std::string mode = fast ? "fast math" : "precise";
+    const std::string mode = std::string(fast ? "fast math" : "precise") + (baked ? ", baked" : "");
     MESSAGE(mode << ": mean S rel " << dS << ", mean rho rel " << drho
-            << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
-            << "), |du0| " << dctl);
+                 << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
+                 << "), |du0| " << dctl);
     // Measured on an H100 (2026-12-13): worst sample 1.3e-5 precise, 2.6e-5 fast math; means
     // 1e-8 / 2.6e-7; control 6e-8 / 1.2e-7. The bounds leave room for indicator flips.
     CHECK(dS <= 1e-4);
@@ -209,8 +225,7 @@ TEST_CASE("CUDA risk stage: order statistics at the sort's edge sizes, both layo
       }
     }
   }
-  if (before)
-    setenv("RAMPPI_CUDA_RISK_LAYOUT", saved.c_str(), 1);
+  if (before) setenv("RAMPPI_CUDA_RISK_LAYOUT", saved.c_str(), 1);
   else
     unsetenv("RAMPPI_CUDA_RISK_LAYOUT");
 }
@@ -248,10 +263,67 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   ramppi::Controller fresh(std::move(c));
   fresh.restart(Vg, next);
   const auto u_again = fresh.compute(x);
-  for (size_t j = 0; j < u_next.size(); ++j) CHECK(u_again[j] == doctest::Approx(u_next[j]).epsilon(1e-6));
+  for (size_t j = 0; j < u_next.size(); ++j)
+    CHECK(u_again[j] == doctest::Approx(u_next[j]).epsilon(1e-6));
   const auto& S_again = fresh.diagnostics().cost;
   REQUIRE(S_again.size() == S_next.size());
   float dS = 0;
   for (size_t m = 0; m < S_next.size(); ++m) dS = std::max(dS, rel(S_next[m], S_again[m]));
   CHECK(dS <= 1e-6f);
+}
+
+// Float parameters live in constant memory by default: two controllers that differ only in
+// float values (a plugin parameter, a cost weight) share one compiled kernel, so the second
+// reads it from the cache; with params = "baked" each value is its own kernel. Counted in an
+// empty cache folder of this test's own.
+TEST_CASE("CUDA backend: a new float parameter needs no compile unless the values are baked") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  const char* saved = std::getenv("RAMPPI_CACHE_DIR");
+  const std::string before = saved ? saved : "";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   fmt::format("ramppi-cache-test-{}", getpid());
+  std::filesystem::remove_all(dir);
+  setenv("RAMPPI_CACHE_DIR", dir.c_str(), 1);
+  auto cubins = [&] {
+    int n = 0;
+    if (std::filesystem::exists(dir))
+      for (const auto& e : std::filesystem::directory_iterator(dir))
+        n += e.path().extension() == ".cubin";
+    return n;
+  };
+  std::ifstream in(RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const bool baked : {false, true}) {
+    CAPTURE(baked);
+    std::filesystem::remove_all(dir);
+    std::vector<std::string> infos;
+    // cvar's alpha (a plugin float) and the boundary cost's weight change.
+    for (const std::string values : {"alpha = 0.5", "alpha = 0.9"}) {
+      std::string t = text;
+      REQUIRE(t.find("alpha = 0.5") != std::string::npos);
+      REQUIRE(t.find("weight = 2.0") != std::string::npos);
+      t.replace(t.find("alpha = 0.5"), 11, values);
+      if (values != "alpha = 0.5") t.replace(t.find("weight = 2.0"), 12, "weight = 1.5");
+      auto c = ramppi::parse_world_config(t, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
+      c.settings.samples = 64;
+      c.settings.rollouts = 16;
+      c.settings.backend = ramppi::BackendKind::cuda;
+      c.settings.cuda.params = baked ? ramppi::CudaParams::baked : ramppi::CudaParams::constant;
+      ramppi::Controller g(std::move(c));
+      const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+      g.compute(x);
+      infos.push_back(g.backend().info());
+    }
+    MESSAGE(infos[1]);
+    CHECK(cubins() == (baked ? 2 : 1));
+    CHECK((infos[1].find("read from the cache") != std::string::npos) == !baked);
+  }
+  std::filesystem::remove_all(dir);
+  if (saved) setenv("RAMPPI_CACHE_DIR", before.c_str(), 1);
+  else
+    unsetenv("RAMPPI_CACHE_DIR");
 }

@@ -3,7 +3,9 @@
 // the constant-memory `ramppi_settings` and `ramppi_params`, and the hooks
 //   hook_running, hook_terminal, hook_risk_cost, hook_step, hook_disturbed_step,
 //   hook_noise, hook_risk
-// that call the plugins' math. Layouts: U is [K * NU][M] (sample-minor, coalesced).
+// that call the plugins' math, and RAMPPI_KERNEL_MPPI, _MPPI_PRESAMPLED, _RISK_BLOCK and
+// _RISK_SPLIT (1 for the entry points the backend launches; the update's three kernels are
+// always there). Layouts: U is [K * NU][M] (sample-minor, coalesced).
 #pragma once
 #include "block_samples.cuh"
 #include "philox.hpp"
@@ -56,6 +58,7 @@ __device__ __forceinline__ float control_cost(const float* v, const float* u) {
 
 }  // namespace ramppi
 
+#if RAMPPI_KERNEL_MPPI_PRESAMPLED
 // Lines 4-9 for all samples and steps at once, one thread per (m, k): the raw exploration
 // noise e = chol(Sigma) z into E ([K * NU][M]). Used when M is too small to fill the chip:
 // the rollouts then read their noise instead of drawing it inside their serial chain.
@@ -69,6 +72,8 @@ extern "C" __global__ void ramppi_noise_kernel(const ramppi::IterationInput* __r
   exploration_raw(m, k, in->iteration, e);
   for (int j = 0; j < RAMPPI_NU; ++j) E[(k * RAMPPI_NU + j) * RS.M + m] = e[j];
 }
+
+#endif  // RAMPPI_KERNEL_MPPI_PRESAMPLED
 
 namespace ramppi {
 // Plain MPPI (N = 0): one thread per sample draws its controls (lines 4-9; or reads the raw
@@ -115,18 +120,24 @@ __device__ __forceinline__ void mppi_rollout(const IterationInput* __restrict__ 
 }
 }  // namespace ramppi
 
+#if RAMPPI_KERNEL_MPPI
 extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_kernel(
     const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
     float* __restrict__ U, float* __restrict__ S, float* __restrict__ St) {
   ramppi::mppi_rollout<false>(in, V, nullptr, U, S, St);
 }
 
+#endif  // RAMPPI_KERNEL_MPPI
+
+#if RAMPPI_KERNEL_MPPI_PRESAMPLED
 extern "C" __global__ void __launch_bounds__(128) ramppi_mppi_presampled_kernel(
     const ramppi::IterationInput* __restrict__ in, const float* __restrict__ V,
     const float* __restrict__ E, float* __restrict__ U, float* __restrict__ S,
     float* __restrict__ St) {
   ramppi::mppi_rollout<true>(in, V, E, U, S, St);
 }
+
+#endif  // RAMPPI_KERNEL_MPPI_PRESAMPLED
 
 namespace ramppi {
 // Lines 4-9 for the samples m0 .. m0 + count - 1, by the whole block, into su ([count][K * NU]
@@ -216,6 +227,7 @@ __device__ __forceinline__ void risk_stage(int m, float Sm, float* sL, const flo
 }
 }  // namespace ramppi
 
+#if RAMPPI_KERNEL_RISK_BLOCK
 // RA-MPPI (N > 0), block layout (the default): one block per sample m. Threads draw the
 // controls, run the N disturbed rollouts and the nominal one (rollout index N), then the block
 // evaluates the risk plugin cooperatively in shared memory.
@@ -249,6 +261,9 @@ extern "C" __global__ void __launch_bounds__(512, 2) ramppi_risk_kernel(
   risk_stage(m, red[35], sL, sP, keys, red, S, rho, St);
 }
 
+#endif  // RAMPPI_KERNEL_RISK_BLOCK
+
+#if RAMPPI_KERNEL_RISK_SPLIT
 // RA-MPPI, split layout (controller.cuda.risk_layout = "split"): two kernels instead of one, so the
 // rollouts are a flat grid of M (N + 1) threads with no barrier inside the rollouts and no
 // idle lanes.
@@ -305,6 +320,8 @@ extern "C" __global__ void __launch_bounds__(512) ramppi_risk_stage_kernel(
   __syncthreads();
   risk_stage(m, S[m], sL, sP, keys, red, S, rho, St);
 }
+
+#endif  // RAMPPI_KERNEL_RISK_SPLIT
 
 // Lines 22-23, pass 1: per-block minimum of S~.
 extern "C" __global__ void ramppi_min_kernel(const float* __restrict__ St,

@@ -40,23 +40,23 @@ enum class CudaRiskLayout { automatic, block, split };
 enum class CudaPresample { automatic, on, off };
 enum class CudaParams { baked, constant };
 struct CudaSettings {
-  bool fast_math = false;                 // --use_fast_math
+  bool fast_math = false;  // --use_fast_math
   CudaRiskLayout risk_layout = CudaRiskLayout::automatic;
   CudaPresample presample = CudaPresample::automatic;
-  CudaParams params = CudaParams::baked;  // parameter values as literals, or in constant memory
-  int max_registers = 0;                  // --maxrregcount; 0 = the compiler's choice
-  std::string extra_flags;                // more NVRTC options, space-separated
-  bool profile = false;                   // time each kernel with CUDA events
-  int device = 0;                         // the CUDA device (index among the visible ones)
+  CudaParams params = CudaParams::constant;  // float values in constant memory, or all literals
+  int max_registers = 0;                     // --maxrregcount; 0 = the compiler's choice
+  std::string extra_flags;                   // more NVRTC options, space-separated
+  bool profile = false;                      // time each kernel with CUDA events
+  int device = 0;                            // the CUDA device (index among the visible ones)
 };
 
 // Algorithm 1's parameters.
 struct ControllerSettings {
   BackendKind backend = BackendKind::cpu;
-  int threads = 0;              // CPU worker threads; 0 = all hardware threads
-  int samples = 1024;           // M
-  int rollouts = 0;             // N; 0 = plain MPPI
-  int horizon = 30;             // K
+  int threads = 0;     // CPU worker threads; 0 = all hardware threads
+  int samples = 1024;  // M
+  int rollouts = 0;    // N; 0 = plain MPPI
+  int horizon = 30;    // K
   float dt_s = 0.02f;
   float lambda = 0.35f;
   float gamma = 0.0f;
@@ -75,10 +75,10 @@ struct ControllerSettings {
 
 // The risk stage (Algorithm 1 lines 16-21).
 struct RiskSettings {
-  bool enabled = false;       // a risk plugin is named and rollouts > 0
-  float bound = 0.5f;         // C_u
-  float penalty = 10.0f;      // A
-  float variance_scale = 1.f; // B
+  bool enabled = false;        // a risk plugin is named and rollouts > 0
+  float bound = 0.5f;          // C_u
+  float penalty = 10.0f;       // A
+  float variance_scale = 1.f;  // B
 };
 
 struct CostTerm {
@@ -87,8 +87,8 @@ struct CostTerm {
 };
 
 struct DisturbanceSettings {
-  PluginInstance noise;       // w_k
-  std::vector<float> scale;   // g, per state component (the authors: DT)
+  PluginInstance noise;      // w_k
+  std::vector<float> scale;  // g, per state component (the authors: DT)
 };
 
 struct ControllerConfig {
@@ -98,7 +98,7 @@ struct ControllerConfig {
   RiskSettings risk;
   PluginInstance dynamics;
   std::vector<CostTerm> running, terminal, risk_costs;
-  PluginInstance risk_metric;    // valid when risk.enabled
+  PluginInstance risk_metric;  // valid when risk.enabled
   DisturbanceSettings disturbance;
   std::shared_ptr<WorldData> world;
 
