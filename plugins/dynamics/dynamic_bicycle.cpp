@@ -19,6 +19,7 @@
 // from 1 m/s (tests/plugins/test_dynamics.cpp).
 #include <ramppi/plugin.hpp>
 
+// clang-format off
 RAMPPI_DEVICE_CODE(DynamicBicycle,
 struct DynamicBicycle {
   static constexpr int kStateDim = 6;
@@ -43,14 +44,16 @@ struct DynamicBicycle {
     int substeps = 4;
   };
   RAMPPI_HD static float tyre(const Params& p, float a) {
-    return p.tyre_d * sinf(p.tyre_c * atanf(p.tyre_b * a));
+    // sin(C t) as sin_pi((C / pi) t): no range reduction (hd.hpp)
+    return p.tyre_d * ramppi::sin_pi(p.tyre_c * ramppi::kInvPi * atanf(p.tyre_b * a));
   }
-  RAMPPI_HD static void deriv(const Params& p, float tau, const float* s, const float* u,
-                              float* d) {
+  // sd, cd: sin and cos of the steering angle u[1], constant over a step (computed once per
+  // step, not once per derivative evaluation).
+  RAMPPI_HD static void deriv(const Params& p, float tau, float sd, float cd, const float* s,
+                              const float* u, float* d) {
     const float psi = s[2], vx = s[3], vy = s[4], om = s[5], delta = u[1];
-    float cp, sp, cd, sd;
-    sincosf(psi, &sp, &cp);  // one range reduction for both
-    sincosf(delta, &sd, &cd);
+    float cp, sp;
+    ramppi::sincos_pi(psi * ramppi::kInvPi, &sp, &cp);  // one exact reduction for both (hd.hpp)
     const float len = p.lf + p.lr;
     d[0] = vx * cp - vy * sp;
     d[1] = vx * sp + vy * cp;
@@ -72,19 +75,22 @@ struct DynamicBicycle {
   }
   struct Deriv {
     const Params& p;
-    float tau;
+    float tau, sd, cd;
     RAMPPI_HD void operator()(const float* s, const float* u, float* d) const {
-      DynamicBicycle::deriv(p, tau, s, u, d);
+      DynamicBicycle::deriv(p, tau, sd, cd, s, u, d);
     }
   };
   RAMPPI_HD static void step(const Params& p, const float* x, const float* u, float dt,
                              float* xn) {
     const int n = p.substeps < 1 ? 1 : p.substeps;
-    const Deriv f{p, fmaxf(p.kinematic_tau, dt / n)};
+    float sd, cd;
+    ramppi::sincos_pi(u[1] * ramppi::kInvPi, &sd, &cd);
+    const Deriv f{p, fmaxf(p.kinematic_tau, dt / n), sd, cd};
     ramppi::integrate<6>(p.integrator, n, dt, x, u, xn, f);
   }
 };
 )
+// clang-format on
 
 RAMPPI_PARAMS(DynamicBicycle,
   RAMPPI_PARAM(lf, "m", "CoM to front axle (authors' car 0.04824)", ramppi::greater_than(0.0)),

@@ -2,11 +2,12 @@
 // plugin source): per-sample costs S, risk values rho, the sampled controls and the control.
 // Runs on a GPU; without one every case prints SKIPPED and passes.
 //
-// Tolerances: the random bits are identical; normal() goes through logf/sinf/cosf, which
-// differ by 1-2 ulp between glibc and CUDA (measured, docs/benchmarks.md), and reductions
-// run in another order (double on the CPU, a float tree on the GPU). So: controls U within
-// 1e-5, S and rho within 1e-3 relative (plus 1e-4 absolute) for sums over short horizons of
-// well-conditioned models, counts (chance) within 2/N, and the control within 2e-2.
+// Tolerances: the random bits are identical; normal() goes through logf and sincos_pi (hd.hpp:
+// sincospif on the device, double on the host), which differ by 1-2 ulp between the host and
+// CUDA, and reductions run in another order (double on the CPU, a float tree on the GPU).
+// So: controls U within 1e-5, S and rho within 1e-3 relative (plus 1e-4 absolute) for sums
+// over short horizons of well-conditioned models, counts (chance) within 2/N, and the control
+// within 2e-2.
 #include <doctest/doctest.h>
 
 #include <algorithm>

@@ -224,25 +224,27 @@ TEST_CASE("student_t, impulse and mixture draw through the SDK, bit for bit") {
 
 TEST_CASE("noise plugins: draws pinned at their values before the SDK's shared draws") {
   // FNV-1a 64 of 20000 draws (seed 11, iteration 3, sample 5, rollouts 0.., step 7, dim 6),
-  // recorded with the plugins' own copies of the draws (commit 13d3d15) and unchanged since.
-  // They depend on the C library's logf, expf and sincosf (recorded with glibc 2.36, x86-64):
-  // on another libm a mismatch here says so, not that a plugin changed.
+  // recorded with the plugins' own copies of the draws (commit 13d3d15), then again when
+  // normal() took Box-Muller's angle through sincos_pi (issue 21: every draw with a normal in
+  // it changed, uniform did not). They depend on the C library's logf, expf, sin and cos
+  // (recorded with glibc 2.36, x86-64): on another libm a mismatch here says so, not that a
+  // plugin changed.
   struct Pin {
     const char* name;
     const char* params;
     uint64_t hash;
   };
   const Pin pins[] = {
-      {"gaussian", "", 0xd82880ca18ee8bf9ULL},
+      {"gaussian", "", 0xfe5d45ca2cd39312ULL},
       {"uniform", "", 0x96803779fcc07c90ULL},
-      {"impulse", "p = 1.0\na = 2.0\ncomponents = [3, 1]", 0x8178557c92ebc48eULL},
-      {"student_t", "", 0x25ee38306bcd6573ULL},
-      {"student_t", "nu = 1.5", 0xe265b5ff81adc6faULL},
-      {"mixture", "", 0x8807e4d9510546a4ULL},
+      {"impulse", "p = 1.0\na = 2.0\ncomponents = [3, 1]", 0x8e89905dd625e897ULL},
+      {"student_t", "", 0x87f6818534ec7b54ULL},
+      {"student_t", "nu = 1.5", 0x57b7d2e5ca540376ULL},
+      {"mixture", "", 0x97274c9678ba7d62ULL},
       {"mixture",
        "gaussian_weight = 1.0\nuniform_weight = 1.0\nimpulse_weight = 1.0\n"
        "student_t_weight = 1.0\nnone_weight = 1.0\nstudent_t_nu = 1.5",
-       0x7dc25be9b09de5b4ULL},
+       0x4ca677bd66a227e8ULL},
   };
   for (const Pin& p : pins) {
     CAPTURE(p.name);

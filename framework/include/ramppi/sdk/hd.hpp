@@ -38,6 +38,41 @@ RAMPPI_HD inline float read_only(const float* p) {
 }
 
 constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 0.318309886183790671538f;  // 1 / pi
+
+// sin(pi x) and cos(pi x): an angle in half-turns. On the device CUDA's sincospif / sinpif,
+// whose range reduction is exact (x - round(2 x) / 2) for every x, so they need neither the
+// three-constant reduction of sinf / cosf nor its branch to the Payne-Hanek reduction (local
+// memory, registers) for large arguments; 1 ulp (CUDA Math API). On the host in double,
+// rounded once. An angle a in radians goes in as a * kInvPi: one more rounding of a (relative
+// 2^-24), no more than the resolution of a itself as a float. With fast maths
+// (controller.cuda.fast_math, which has no fast sinpif) the SFU's __sincosf / __sinf of pi x,
+// as sinf and cosf are then.
+#if defined(__CUDA_ARCH__)
+#if __USE_FAST_MATH__
+#define RAMPPI_SFU_TRIG 1
+#endif
+#endif
+RAMPPI_HD inline void sincos_pi(float x, float* s, float* c) {
+#if defined(RAMPPI_SFU_TRIG)
+  __sincosf(kPi * x, s, c);
+#elif defined(__CUDA_ARCH__)
+  sincospif(x, s, c);
+#else
+  const double a = 3.14159265358979323846 * static_cast<double>(x);
+  *s = static_cast<float>(sin(a));
+  *c = static_cast<float>(cos(a));
+#endif
+}
+RAMPPI_HD inline float sin_pi(float x) {
+#if defined(RAMPPI_SFU_TRIG)
+  return __sinf(kPi * x);
+#elif defined(__CUDA_ARCH__)
+  return sinpif(x);
+#else
+  return static_cast<float>(sin(3.14159265358979323846 * static_cast<double>(x)));
+#endif
+}
 
 }  // namespace ramppi
 
@@ -45,8 +80,8 @@ constexpr float kPi = 3.14159265358979323846f;
 // backend's run-time compiler. The text is stringified before macro expansion, so macros
 // such as RAMPPI_HD inside it reach NVRTC unexpanded and are defined there by the SDK
 // prelude. No preprocessor directives are allowed inside (they cannot be stringified).
-#define RAMPPI_DEVICE_CODE(Name, ...)            \
-  __VA_ARGS__                                    \
-  namespace ramppi_source {                      \
+#define RAMPPI_DEVICE_CODE(Name, ...)                         \
+  __VA_ARGS__                                                 \
+  namespace ramppi_source {                                   \
   inline const char* Name##_source() { return #__VA_ARGS__; } \
   }

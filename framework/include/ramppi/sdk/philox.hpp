@@ -103,9 +103,8 @@ struct RngStream {
     const float u1 = uniform();
     const float u2 = uniform();
     const float r = sqrtf(-2.0f * logf(u1));
-    const float t = 2.0f * kPi * u2;
     float st, ct;
-    sincosf(t, &st, &ct);  // the same values as sinf, cosf (glibc and CUDA), one reduction
+    sincos_pi(2.0f * u2, &st, &ct);  // the angle 2 pi u2 in half-turns: 2 u2, exact
     spare = r * st;
     has_spare = 1;
     return r * ct;
