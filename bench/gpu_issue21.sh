@@ -47,7 +47,7 @@ nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --form
 date -u
 echo "== CUDA tests (the last build)"
 export RAMPPI_CACHE_DIR=/tmp/jit-tests
-timeout 200 ./build-rel/tests/test_cuda > "$O/test_cuda.txt" 2>&1
+timeout 150 ./build-rel/tests/test_cuda > "$O/test_cuda.txt" 2>&1
 echo "test_cuda rc=$?"
 grep -E "test cases|assertions" "$O/test_cuda.txt"
 grep -B2 -A12 "ERROR" "$O/test_cuda.txt" | head -40
@@ -67,6 +67,18 @@ for s in $steps; do
   jit "$s" "new alpha (0.7; a plugin float), after the above" $cfg --set controller.risk.alpha=0.7
 done
 
+echo "== a study of 20 parameter points (C_u x alpha), 4 workers, empty cache"
+for b in s0 rel; do
+  export RAMPPI_CACHE_DIR=/tmp/jit-study-$b
+  rm -rf "$RAMPPI_CACHE_DIR" /tmp/study-$b
+  t0=$(date +%s.%N)
+  timeout 150 env LD_LIBRARY_PATH=$root/$(dir $b)/framework:$root/$(dir $b)/framework/sim:$root/$(dir $b)/framework/study:$deps \
+    ./$(dir $b)/ramppi study bench/study_jit_20.toml --out /tmp/study-$b --quiet --no-plot > "$O/study_$b.txt" 2>&1
+  rc=$?
+  t1=$(date +%s.%N)
+  echo "$b study rc=$rc wall $(awk "BEGIN { print $t1 - $t0 }") s, cubins compiled: $(ls "$RAMPPI_CACHE_DIR" 2>/dev/null | grep -c cubin)"
+  tail -2 "$O/study_$b.txt"
+done
 echo "== speed, per step (median ms over 1000 after 50, end to end)"
 for s in $steps; do
   export RAMPPI_CACHE_DIR=/tmp/jit-$s
@@ -108,16 +120,4 @@ export RAMPPI_CACHE_DIR=/tmp/jit-rel
 R rel bench $cfg --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep profile
 R rel bench $cfg --fast-math --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep profile
 
-echo "== a study of 20 parameter points (C_u x alpha), 4 workers, empty cache"
-for b in s0 rel; do
-  export RAMPPI_CACHE_DIR=/tmp/jit-study-$b
-  rm -rf "$RAMPPI_CACHE_DIR" /tmp/study-$b
-  t0=$(date +%s.%N)
-  timeout 150 env LD_LIBRARY_PATH=$root/$(dir $b)/framework:$root/$(dir $b)/framework/sim:$root/$(dir $b)/framework/study:$deps \
-    ./$(dir $b)/ramppi study bench/study_jit_20.toml --out /tmp/study-$b --quiet --no-plot > "$O/study_$b.txt" 2>&1
-  rc=$?
-  t1=$(date +%s.%N)
-  echo "$b study rc=$rc wall $(awk "BEGIN { print $t1 - $t0 }") s, cubins compiled: $(ls "$RAMPPI_CACHE_DIR" 2>/dev/null | grep -c cubin)"
-  tail -2 "$O/study_$b.txt"
-done
 } 2>&1 | tee "$O/summary.txt"
