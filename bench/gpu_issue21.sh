@@ -45,79 +45,75 @@ jit() {  # jit STEP LABEL ARGS...: the setup line of a short bench (compile or c
 {
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader
 date -u
-echo "== CUDA tests (the last build)"
-export RAMPPI_CACHE_DIR=/tmp/jit-tests
-timeout 150 ./build-rel/tests/test_cuda > "$O/test_cuda.txt" 2>&1
-echo "test_cuda rc=$?"
-grep -E "test cases|assertions" "$O/test_cuda.txt"
-grep -B2 -A12 "ERROR" "$O/test_cuda.txt" | head -40
-grep -E "benchmark|mean S rel" "$O/test_cuda.txt" | head -6
-
-echo "== cold start (empty cache) and warm start, per step"
-for s in $steps; do
-  export RAMPPI_CACHE_DIR=/tmp/jit-$s
-  rm -rf "$RAMPPI_CACHE_DIR"
-  jit "$s" "cold RA 1024x300 precise" $cfg
-  jit "$s" "warm RA 1024x300 precise" $cfg
-  jit "$s" "cold RA 1024x300 fast" $cfg --fast-math
-  jit "$s" "cold RA 1024x100 precise (block)" $cfg --rollouts 100
-  jit "$s" "cold MPPI 307200 precise" $cfg --rollouts 0 --samples 307200
-  jit "$s" "cold MPPI unicycle 2048" $uni
-  jit "$s" "cold filtering RA 1024x300 precise" $filt
-  jit "$s" "new alpha (0.7; a plugin float), after the above" $cfg --set controller.risk.alpha=0.7
-done
-
-echo "== a study of 20 parameter points (C_u x alpha), 4 workers, empty cache"
-for b in s0 rel; do
-  export RAMPPI_CACHE_DIR=/tmp/jit-study-$b
-  rm -rf "$RAMPPI_CACHE_DIR" /tmp/study-$b
-  t0=$(date +%s.%N)
-  timeout 150 env LD_LIBRARY_PATH=$root/$(dir $b)/framework:$root/$(dir $b)/framework/sim:$root/$(dir $b)/framework/study:$deps \
-    ./$(dir $b)/ramppi study bench/study_jit_20.toml --out /tmp/study-$b --quiet --no-plot > "$O/study_$b.txt" 2>&1
-  rc=$?
-  t1=$(date +%s.%N)
-  echo "$b study rc=$rc wall $(awk "BEGIN { print $t1 - $t0 }") s, cubins compiled: $(ls "$RAMPPI_CACHE_DIR" 2>/dev/null | grep -c cubin)"
-  tail -2 "$O/study_$b.txt"
-done
 echo "== speed, per step (median ms over 1000 after 50, end to end)"
 for s in $steps; do
   export RAMPPI_CACHE_DIR=/tmp/jit-$s
   row "$s" "RA 1024x300 precise" $cfg
   row "$s" "RA 1024x300 fast" $cfg --fast-math
 done
+
+echo "== cold start (empty cache) and warm start"
+for s in s0 rel; do
+  export RAMPPI_CACHE_DIR=/tmp/jit-cold-$s
+  rm -rf "$RAMPPI_CACHE_DIR"
+  jit "$s" "cold RA 1024x300 precise" $cfg
+  jit "$s" "warm RA 1024x300 precise" $cfg
+  jit "$s" "new alpha (0.7; a plugin float), after the above" $cfg --set controller.risk.alpha=0.7
+  jit "$s" "cold RA 1024x300 fast" $cfg --fast-math
+  jit "$s" "cold RA 1024x100 precise (block)" $cfg --rollouts 100
+  jit "$s" "cold MPPI 307200 precise" $cfg --rollouts 0 --samples 307200
+  jit "$s" "cold MPPI unicycle 2048" $uni
+  jit "$s" "cold filtering RA 1024x300 precise" $filt
+done
+
+echo "== CUDA tests (the last build)"
+export RAMPPI_CACHE_DIR=/tmp/jit-tests
+timeout 100 ./build-rel/tests/test_cuda > "$O/test_cuda.txt" 2>&1
+echo "test_cuda rc=$?"
+grep -E "test cases|assertions" "$O/test_cuda.txt"
+grep -B2 -A12 "ERROR" "$O/test_cuda.txt" | head -40
+grep -E "mean S rel|cache" "$O/test_cuda.txt" | head -8
+
+echo "== a study of 20 parameter points (C_u x alpha), 4 workers, empty cache"
 for b in s0 rel; do
-  export RAMPPI_CACHE_DIR=/tmp/jit-$b
-  row $b "RA 1024x100 precise" $cfg --rollouts 100
-  row $b "RA 1024x100 fast" $cfg --rollouts 100 --fast-math
-  row $b "RA 1024x500 precise" $cfg --rollouts 500
-  row $b "MPPI 307200 precise" $cfg --rollouts 0 --samples 307200
-  row $b "MPPI 307200 fast" $cfg --rollouts 0 --samples 307200 --fast-math
-  row $b "MPPI 1024 precise" $cfg --rollouts 0 --samples 1024
-  row $b "MPPI unicycle 2048 K100" $uni
-  row $b "filtering RA 1024x300 precise" $filt
-  row $b "filtering RA 1024x300 fast" $filt --fast-math
+  export RAMPPI_CACHE_DIR=/tmp/jit-study-$b
+  rm -rf "$RAMPPI_CACHE_DIR" /tmp/study-$b
+  t0=$(date +%s.%N)
+  timeout 90 env LD_LIBRARY_PATH=$root/$(dir $b)/framework:$root/$(dir $b)/framework/sim:$root/$(dir $b)/framework/study:$deps \
+    ./$(dir $b)/ramppi study bench/study_jit_20.toml --out /tmp/study-$b --quiet --no-plot > "$O/study_$b.txt" 2>&1
+  rc=$?
+  t1=$(date +%s.%N)
+  echo "$b study rc=$rc wall $(awk "BEGIN { print $t1 - $t0 }") s, cubins compiled: $(ls "$RAMPPI_CACHE_DIR" 2>/dev/null | grep -c cubin)"
+  tail -2 "$O/study_$b.txt"
 done
 echo "== variants of the last build"
+export RAMPPI_CACHE_DIR=/tmp/jit-rel
 row rel "RA 1024x300 precise, params baked" $cfg --set controller.cuda.params=baked
 row rel "RA 1024x300 fast, params baked" $cfg --fast-math --set controller.cuda.params=baked
 row rel "RA 1024x300 precise, max_registers 64" $cfg --set controller.cuda.max_registers=64
 row rel "RA 1024x300 precise, -DRAMPPI_NO_LDG" $cfg --set 'controller.cuda.extra_flags="-DRAMPPI_NO_LDG"'
-row rel "RA 1024x300 precise, block layout" $cfg --set controller.cuda.risk_layout=block
 echo "== the filter at iteration 0 and after 20 iterations (the CPU backend's figures: docs/benchmarks.md)"
-export RAMPPI_CACHE_DIR=/tmp/jit-rel
 printf 'rel  filtering, iteration 0: '; R rel bench $filt --iterations 1 --warmup 0 --diagnostics | grep "risk filter"
 printf 'rel  filtering, 20 iterations: '; R rel bench $filt --iterations 20 --warmup 0 --diagnostics | grep "risk filter"
-echo "== the filter at the timed state (after 1050 iterations), both builds and maths"
+echo "== the filter at the timed state (after 1050 iterations)"
 for b in s0 rel; do
   export RAMPPI_CACHE_DIR=/tmp/jit-$b
   for c in $cfg $filt; do
-    printf '%-4s %s precise: ' $b "$c"; R $b bench $c --iterations 1000 --warmup 50 --diagnostics | grep "risk filter"
-    printf '%-4s %s fast: ' $b "$c"; R $b bench $c --fast-math --iterations 1000 --warmup 50 --diagnostics | grep "risk filter"
+    printf '%-4s %s precise: ' $b "$c"; R $b bench $c --iterations 1000 --warmup 50 --diagnostics | grep -E "risk filter|iteration ms" | tr '\n' ' '; echo
   done
+done
+echo "== more rows, s0 and the last build"
+for b in s0 rel; do
+  export RAMPPI_CACHE_DIR=/tmp/jit-$b
+  row $b "RA 1024x100 precise" $cfg --rollouts 100
+  row $b "RA 1024x100 fast" $cfg --rollouts 100 --fast-math
+  row $b "MPPI 307200 precise" $cfg --rollouts 0 --samples 307200
+  row $b "MPPI 307200 fast" $cfg --rollouts 0 --samples 307200 --fast-math
+  row $b "filtering RA 1024x300 fast" $filt --fast-math
+  row $b "MPPI unicycle 2048 K100" $uni
 done
 echo "== per kernel (events), last build"
 export RAMPPI_CACHE_DIR=/tmp/jit-rel
 R rel bench $cfg --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep profile
 R rel bench $cfg --fast-math --set controller.cuda.profile=true --iterations 100 --warmup 5 2>&1 | grep profile
-
 } 2>&1 | tee "$O/summary.txt"
