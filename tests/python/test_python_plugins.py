@@ -81,7 +81,10 @@ def test_python_quadratic_and_cvar_give_the_cpp_controls():
     for (u, S, rho), (ur, Sr, rhor) in zip(got, ref):
         np.testing.assert_allclose(S, Sr, rtol=2e-6, atol=1e-6)
         np.testing.assert_allclose(rho, rhor, rtol=2e-6, atol=1e-6)
-        np.testing.assert_allclose(u, ur, rtol=1e-5, atol=1e-6)
+        # u is the softmax-weighted mean at lambda = 0.1 and feeds the next iteration's V: the
+        # S differences of float rounding (numpy against C++) grow to 1.3e-5 in u by iteration
+        # 4 with the normals of issue 21 (sincos_pi; 1e-5 held with the earlier draws).
+        np.testing.assert_allclose(u, ur, rtol=3e-5, atol=1e-6)
     # The parameters the config gave reached the function, as for the C++ plugin.
     p = c.plugins["cost"][0]["params"]
     assert p["q"] == pytest.approx([1.0, 1.0, 0.0, 0.0]) and p["r"] == pytest.approx([0.01, 0.01])
