@@ -149,9 +149,10 @@ const Settings<CudaSettings>& cuda_settings() {
                   "plain MPPI: draw the exploration noise in a kernel of its own first; auto = on "
                   "up to M = 16384")
           .choice("params", &C::params, {"baked", "constant"},
-                  "plugin parameters and cost weights as literals in the kernel source (baked: "
-                  "the compiler folds them, a new value compiles a new kernel) or in constant "
-                  "memory")
+                  "constant: float plugin parameters and cost weights in constant memory, read at "
+                  "run time, so a new value needs no compile (int, enum and bool parameters stay "
+                  "literals); baked: every value a literal the compiler folds, a new value "
+                  "compiles a new kernel (docs/benchmarks.md has the difference in speed)")
           .integer("max_registers", &C::max_registers, "",
                    "--maxrregcount of the fused kernels; 0 = the compiler's choice", closed(0, 255))
           .text("extra_flags", &C::extra_flags,

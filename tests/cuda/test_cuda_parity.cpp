@@ -2,17 +2,25 @@
 // plugin source): per-sample costs S, risk values rho, the sampled controls and the control.
 // Runs on a GPU; without one every case prints SKIPPED and passes.
 //
-// Tolerances: the random bits are identical; normal() goes through logf/sinf/cosf, which
-// differ by 1-2 ulp between glibc and CUDA (measured, docs/benchmarks.md), and reductions
-// run in another order (double on the CPU, a float tree on the GPU). So: controls U within
-// 1e-5, S and rho within 1e-3 relative (plus 1e-4 absolute) for sums over short horizons of
-// well-conditioned models, counts (chance) within 2/N, and the control within 2e-2.
+// Tolerances: the random bits are identical; normal() goes through logf and sincos_pi (hd.hpp:
+// sincospif on the device, double on the host), which differ by 1-2 ulp between the host and
+// CUDA, and reductions run in another order (double on the CPU, a float tree on the GPU).
+// So: controls U within 1e-5, S and rho within 1e-3 relative (plus 1e-4 absolute) for sums
+// over short horizons of well-conditioned models, counts (chance) within 2/N, and the control
+// within 2e-2.
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <utility>
+
+#include <fmt/format.h>
+#include <unistd.h>
 
 #include "cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
@@ -132,8 +140,11 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     return;
   }
   const char* bench = RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml";
-  for (const bool fast : {false, true}) {
+  // Float parameters in constant memory (the default), precise and fast; all baked, precise.
+  for (const auto& [fast, baked] :
+       {std::pair{false, false}, std::pair{true, false}, std::pair{false, true}}) {
     CAPTURE(fast);
+    CAPTURE(baked);
     auto a = ramppi::load_world_config(bench);
     auto b = ramppi::load_world_config(bench);
     for (auto* c : {&a, &b}) {  // smaller, as `ramppi bench --samples --rollouts` does
@@ -143,6 +154,7 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     a.settings.backend = ramppi::BackendKind::cpu;
     b.settings.backend = ramppi::BackendKind::cuda;
     b.settings.cuda.fast_math = fast;
+    b.settings.cuda.params = baked ? ramppi::CudaParams::baked : ramppi::CudaParams::constant;
     ramppi::Controller cpu(std::move(a)), gpu(std::move(b));
     const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
     const auto uc = cpu.compute(x), ug = gpu.compute(x);
@@ -165,7 +177,7 @@ TEST_CASE("the benchmark configuration agrees with the CPU backend, precise and 
     const double drho = std::abs(rc - rg) / std::max(1.0, std::abs(rc));
     float dctl = 0;
     for (size_t j = 0; j < uc.size(); ++j) dctl = std::max(dctl, std::abs(uc[j] - ug[j]));
-    const std::string mode = fast ? "fast math" : "precise";
+    const std::string mode = std::string(fast ? "fast math" : "precise") + (baked ? ", baked" : "");
     MESSAGE(mode << ": mean S rel " << dS << ", mean rho rel " << drho
                  << ", samples differing > 1e-3: " << differ << " of " << M << " (worst " << worst
                  << "), |du0| " << dctl);
@@ -256,4 +268,60 @@ TEST_CASE("CUDA backend: mean_sequence() and restart(V, i) match the CPU backend
   float dS = 0;
   for (size_t m = 0; m < S_next.size(); ++m) dS = std::max(dS, rel(S_next[m], S_again[m]));
   CHECK(dS <= 1e-6f);
+}
+
+// Float parameters live in constant memory by default: two controllers that differ only in
+// float values (a plugin parameter, a cost weight) share one compiled kernel, so the second
+// reads it from the cache; with params = "baked" each value is its own kernel. Counted in an
+// empty cache folder of this test's own.
+TEST_CASE("CUDA backend: a new float parameter needs no compile unless the values are baked") {
+  std::string why;
+  if (!gpu_available(why)) {
+    MESSAGE("SKIPPED: no CUDA device: " << why);
+    return;
+  }
+  const char* saved = std::getenv("RAMPPI_CACHE_DIR");
+  const std::string before = saved ? saved : "";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   fmt::format("ramppi-cache-test-{}", getpid());
+  std::filesystem::remove_all(dir);
+  setenv("RAMPPI_CACHE_DIR", dir.c_str(), 1);
+  auto cubins = [&] {
+    int n = 0;
+    if (std::filesystem::exists(dir))
+      for (const auto& e : std::filesystem::directory_iterator(dir))
+        n += e.path().extension() == ".cubin";
+    return n;
+  };
+  std::ifstream in(RAMPPI_SOURCE_DIR "/configs/bench/ra_mppi_bicycle.toml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const bool baked : {false, true}) {
+    CAPTURE(baked);
+    std::filesystem::remove_all(dir);
+    std::vector<std::string> infos;
+    // cvar's alpha (a plugin float) and the boundary cost's weight change.
+    for (const std::string values : {"alpha = 0.5", "alpha = 0.9"}) {
+      std::string t = text;
+      REQUIRE(t.find("alpha = 0.5") != std::string::npos);
+      REQUIRE(t.find("weight = 2.0") != std::string::npos);
+      t.replace(t.find("alpha = 0.5"), 11, values);
+      if (values != "alpha = 0.5") t.replace(t.find("weight = 2.0"), 12, "weight = 1.5");
+      auto c = ramppi::parse_world_config(t, "bench.toml", RAMPPI_SOURCE_DIR "/configs/bench");
+      c.settings.samples = 64;
+      c.settings.rollouts = 16;
+      c.settings.backend = ramppi::BackendKind::cuda;
+      c.settings.cuda.params = baked ? ramppi::CudaParams::baked : ramppi::CudaParams::constant;
+      ramppi::Controller g(std::move(c));
+      const std::vector<float> x = {2.22f, 1.6f, -1.5708f, 1.0f, 0.f, 0.f};
+      g.compute(x);
+      infos.push_back(g.backend().info());
+    }
+    MESSAGE(infos[1]);
+    CHECK(cubins() == (baked ? 2 : 1));
+    CHECK((infos[1].find("read from the cache") != std::string::npos) == !baked);
+  }
+  std::filesystem::remove_all(dir);
+  if (saved) setenv("RAMPPI_CACHE_DIR", before.c_str(), 1);
+  else
+    unsetenv("RAMPPI_CACHE_DIR");
 }

@@ -44,11 +44,11 @@ struct CudaSettings {
   bool fast_math = false;  // --use_fast_math
   CudaRiskLayout risk_layout = CudaRiskLayout::automatic;
   CudaPresample presample = CudaPresample::automatic;
-  CudaParams params = CudaParams::baked;  // parameter values as literals, or in constant memory
-  int max_registers = 0;                  // --maxrregcount; 0 = the compiler's choice
-  std::string extra_flags;                // more NVRTC options, space-separated
-  bool profile = false;                   // time each kernel with CUDA events
-  int device = 0;                         // the CUDA device (index among the visible ones)
+  CudaParams params = CudaParams::constant;  // float values in constant memory, or all literals
+  int max_registers = 0;                     // --maxrregcount; 0 = the compiler's choice
+  std::string extra_flags;                   // more NVRTC options, space-separated
+  bool profile = false;                      // time each kernel with CUDA events
+  int device = 0;                            // the CUDA device (index among the visible ones)
 };
 
 // [controller.cpu]: how the CPU backend runs. lanes: the framework's random streams drawn many at
