@@ -22,8 +22,8 @@ inline float uniform_of(uint32_t w) {
 
 }  // namespace
 
-void stream_normals(unsigned long long seed, unsigned purpose, unsigned iteration,
-                    unsigned sample, unsigned rollout, int steps, int dim, float* z) {
+void stream_normals(unsigned long long seed, unsigned purpose, unsigned iteration, unsigned sample,
+                    unsigned rollout, int steps, int dim, float* z) {
   constexpr int W = PhiloxLanes::kWidth;
   uint32_t k0, k1;
   philox_stream_key(seed, purpose, k0, k1);
@@ -56,9 +56,8 @@ void stream_normals(unsigned long long seed, unsigned purpose, unsigned iteratio
           const float u1 = uniform_of(words[w][i]);
           const float u2 = uniform_of(words[w + 1][i]);
           const float r = sqrtf(-2.0f * logf(u1));
-          const float t = 2.0f * kPi * u2;
           float st, ct;
-          sincosf(t, &st, &ct);
+          sincos_pi(2.0f * u2, &st, &ct);  // RngStream::normal()'s angle, in half-turns
           zi[2 * p] = r * ct;
           if (2 * p + 1 < dim) zi[2 * p + 1] = r * st;
         }

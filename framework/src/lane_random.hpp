@@ -1,7 +1,7 @@
 // Philox4x32-10 and the SDK's uniform / normal draws for 8 streams at once, one per SIMD lane,
 // for the CPU backend's fused kernels (pasted into their source after lane_types.hpp). The
 // random bits are philox.hpp's exactly (integer operations); normal() uses lane_types.hpp's
-// logf and sincosf, so normals agree with the scalar RngStream::normal() to a few ulp.
+// logf and sincos_pi, so normals agree with the scalar RngStream::normal() to a few ulp.
 #pragma once
 
 namespace ramppi {
@@ -54,9 +54,8 @@ inline LaneF lane_uniform(LaneVu w) {
 inline void lane_box_muller(LaneVu w1, LaneVu w2, LaneF* first, LaneF* second) {
   const LaneF u1 = lane_uniform(w1), u2 = lane_uniform(w2);
   const LaneF r = sqrtf(-2.0f * logf(u1));
-  const LaneF t = 2.0f * kPi * u2;
   LaneF st, ct;
-  sincosf(t, &st, &ct);
+  sincos_pi(2.0f * u2, &st, &ct);  // as philox.hpp: the angle 2 pi u2 in half-turns
   *first = r * ct;
   *second = r * st;
 }

@@ -9,7 +9,8 @@
 //   masks combined with && || ! (both sides evaluated), ramppi::choose(mask, a, b) for a
 //   varying condition (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
 //   per-call path), sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
-//   floorf copysignf, clampf; uniform control flow (on Params, loop counters, k) as written.
+//   floorf copysignf, clampf, ramppi::sincos_pi and sin_pi (half-turns); uniform control flow
+//   (on Params, loop counters, k) as written.
 // sqrtf, fabsf, floorf, arithmetic and comparisons give the same bits as the scalar functions;
 // sin, cos, atan, tan, exp and log are this file's own polynomials (Cephes' single-precision
 // coefficients; a few ulp from glibc's, docs/benchmarks.md gives the measured agreement).
@@ -160,6 +161,28 @@ inline void sincosf(LaneF x, LaneF* s_out, LaneF* c_out) {
   const LaneVf sv = odd ? c.v : s.v, cv = odd ? s.v : c.v;
   *s_out = LaneF((q & 2) != 0 ? -sv : sv);
   *c_out = LaneF(((q + 1) & 2) != 0 ? -cv : cv);
+}
+// sin(pi x) and cos(pi x) of an angle in half-turns (hd.hpp's sincos_pi): the reduction
+// r = x - j / 2, j = rint(2 x), is exact for every float x, so no Cody-Waite constants; then
+// the same polynomials on pi r in [-pi/4, pi/4] (one more rounding, of pi r).
+inline void sincos_pi(LaneF x, LaneF* s_out, LaneF* c_out) {
+  const LaneF j = rint_lanes(x * 2.0f);
+  const LaneVi q = __builtin_convertvector(j.v, LaneVi);
+  const LaneF r = (x - j * 0.5f) * 3.14159265358979323846f;
+  const LaneF z = r * r;
+  const LaneF s = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const LaneF c =
+      1.f - 0.5f * z +
+      z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const LaneVi odd = (q & 1) != 0;
+  const LaneVf sv = odd ? c.v : s.v, cv = odd ? s.v : c.v;
+  *s_out = LaneF((q & 2) != 0 ? -sv : sv);
+  *c_out = LaneF(((q + 1) & 2) != 0 ? -cv : cv);
+}
+inline LaneF sin_pi(LaneF x) {
+  LaneF s, c;
+  sincos_pi(x, &s, &c);
+  return s;
 }
 inline LaneF sinf(LaneF x) {
   LaneF s, c;

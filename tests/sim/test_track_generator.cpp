@@ -236,7 +236,7 @@ TEST_CASE("generated tracks: settings errors say what to change") {
 TEST_CASE("[world.track.generated] in a config: the track of the seed; errors located") {
   const std::string base =
       "[dynamics]\nplugin = \"double_integrator\"\n[controller]\nsamples = 16\n"
-      "horizon = 5\ncontrol_std = [0.1, 0.1]\n[[cost]]\nplugin = \"lateral_deviation\"\n";
+      "horizon = 5\ncontrol_std = [0.1, 0.1]\nu_min = [-1, -1]\nu_max = [1, 1]\n[[cost]]\nplugin = \"lateral_deviation\"\n";
   const ControllerConfig c = parse_world_config(base + "[world.track.generated]\nseed = 5\n");
   const auto t = track_of(*c.world);
   REQUIRE(t);
