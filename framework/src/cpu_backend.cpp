@@ -103,7 +103,7 @@ class CpuBackend final : public Backend {
                                 k[static_cast<int>(c_.settings.cpu.kernels)], pool_.size());
     if (c_.settings.cpu.kernels == CpuKernels::fused)
       s += fused_.nominal
-               ? fmt::format(" (lane kernels {}: {})",
+               ? fmt::format(" ({}-lane kernels {}: {})", fused_.lanes,
                              fused_.from_cache
                                  ? "from the cache"
                                  : fmt::format("compiled in {:.0f} ms", fused_.compile_ms),
@@ -209,8 +209,8 @@ class CpuBackend final : public Backend {
       a.gamma = st.gamma;
       a.K = K_;
       a.dt = st.dt_s;
-      for (int g = m0; g < m1; g += kFusedLanes) {
-        a.n = std::min(kFusedLanes, m1 - g);
+      for (int g = m0; g < m1; g += fused_.lanes) {
+        a.n = std::min(fused_.lanes, m1 - g);
         a.sample0 = g;
         a.U = U_.data() + static_cast<size_t>(g) * ustride;
         a.S = S_.data() + g;
@@ -275,8 +275,8 @@ class CpuBackend final : public Backend {
       a.g = c_.disturbance.scale.data();
       a.K = K_;
       a.dt = c_.settings.dt_s;
-      for (int g = 0; g < N; g += kFusedLanes) {
-        a.n = std::min(kFusedLanes, N - g);
+      for (int g = 0; g < N; g += fused_.lanes) {
+        a.n = std::min(fused_.lanes, N - g);
         a.rollout0 = g;
         a.w = s.wk.data() + g * nx_;
         a.L = s.L.data() + g;

@@ -1,13 +1,14 @@
 // The calls between the CPU backend and its fused lane kernels (cpu_fused_source.cpp generates
 // them, cpu_fused_jit.cpp compiles and loads them). Plain data: this header is also pasted into
-// the generated source. One call rolls out up to kLanes (8) rollouts, one per SIMD lane; lanes
-// past n repeat the last rollout and are not written back.
+// the generated source. One call rolls out up to the library's lane width (lane_types.hpp's
+// kLanes, exported as ramppi_fused_lanes: 16 with AVX-512, 8 otherwise) rollouts, one per SIMD
+// lane; lanes past n repeat the last rollout and are not written back.
 #pragma once
 #include "ramppi/sdk/world.hpp"
 
 namespace ramppi {
 
-constexpr int kFusedLanes = 8;  // rollouts per call: lane_types.hpp's kLanes
+constexpr int kFusedMaxLanes = 16;  // the widest lane_types.hpp's kLanes can be
 
 // Samples sample0 .. sample0 + n - 1 (Algorithm 1, lines 4-9: eps = chol(Sigma) z, integrated
 // or white, u = clamp(v + eps) for the first with_mean samples, clamp(eps) after) written to U,
@@ -17,7 +18,7 @@ struct FusedNominalArgs {
   const void* const* params;  // each fused plugin instance's Params, in the generator's order
   const float* weights;       // each cost term's weight, likewise
   const CostContext* ctx;
-  int n;     // rollouts in this call, 1..8
+  int n;     // rollouts in this call, 1..kLanes
   float* U;  // out: sample 0's controls [K][nu]; sample i at U + i * u_stride
   int u_stride;
   unsigned long long seed;
@@ -43,7 +44,7 @@ struct FusedRiskArgs {
   const void* const* params;
   const float* weights;
   const CostContext* ctx;
-  int n;                    // rollouts in this call, 1..8
+  int n;                    // rollouts in this call, 1..kLanes
   const float* U;           // the sample's controls [K][nu]
   unsigned long long seed;  // with the noise fused: the disturbance streams of
   unsigned iteration;       //   (iteration, sample, rollout0 + i, k)

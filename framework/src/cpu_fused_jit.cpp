@@ -150,7 +150,9 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
   r.kernels.risk = reinterpret_cast<FusedRiskFn>(dlsym(h, "ramppi_fused_risk"));
   const auto* noise = static_cast<const int*>(dlsym(h, "ramppi_fused_noise"));
   r.kernels.noise = noise && *noise == 1;
-  if (!r.kernels.nominal || !r.kernels.risk || !noise)
+  const auto* lanes = static_cast<const int*>(dlsym(h, "ramppi_fused_lanes"));
+  if (lanes && *lanes >= 1 && *lanes <= kFusedMaxLanes) r.kernels.lanes = *lanes;
+  if (!r.kernels.nominal || !r.kernels.risk || !noise || !lanes)
     r.error = fmt::format("{} lacks the kernel entry points (delete it to recompile)",
                           lib.string());
   return r;

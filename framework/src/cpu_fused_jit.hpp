@@ -14,6 +14,7 @@ struct FusedKernels {
   FusedNominalFn nominal = nullptr;
   FusedRiskFn risk = nullptr;
   bool noise = false;             // the noise plugin's math runs in the lanes too
+  int lanes = 8;                  // rollouts per call (ramppi_fused_lanes: 16 with AVX-512)
   std::shared_ptr<void> library;  // the dlopen handle
   std::string file;               // the cached library
   bool from_cache = false;

@@ -105,7 +105,7 @@ FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_no
   s += header("cpu_fused_abi.hpp");
   s += "#line 1 \"ramppi generated lane kernels\"\n";
   s += fmt::format("constexpr int NX = {}, NU = {};\n", nx, nu);
-  s += "static_assert(ramppi::kLanes == ramppi::kFusedLanes, \"lane width\");\n";
+  s += "static_assert(ramppi::kLanes <= ramppi::kFusedMaxLanes, \"lane width\");\n";
   s += R"(namespace {
 using ramppi::LaneF;
 inline LaneF load_lanes(const float* p, int stride, int n) {
@@ -214,6 +214,7 @@ inline void store_lanes(LaneF v, float* p, int n) {
   }
   s += "}\n";
   s += fmt::format("extern \"C\" const int ramppi_fused_noise = {};\n", fuse_noise ? 1 : 0);
+  s += "extern \"C\" const int ramppi_fused_lanes = ramppi::kLanes;\n";
   out.source = std::move(s);
   return out;
 }

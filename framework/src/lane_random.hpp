@@ -1,4 +1,4 @@
-// Philox4x32-10 and the SDK's uniform / normal draws for 8 streams at once, one per SIMD lane,
+// Philox4x32-10 and the SDK's uniform / normal draws for kLanes streams at once, one per SIMD lane,
 // for the CPU backend's fused kernels (pasted into their source after lane_types.hpp). The
 // random bits are philox.hpp's exactly (integer operations); normal() uses lane_types.hpp's
 // logf and sincos_pi, so normals agree with the scalar RngStream::normal() to a few ulp.
@@ -6,12 +6,18 @@
 
 namespace ramppi {
 
-typedef unsigned LaneVu __attribute__((vector_size(32)));
-typedef unsigned long long LaneVu64 __attribute__((vector_size(64)));
+typedef unsigned LaneVu __attribute__((vector_size(4 * kLanes)));
+typedef unsigned long long LaneVu64 __attribute__((vector_size(8 * kLanes)));
 
 // hi, lo of a * b for each lane.
 inline void lane_mulhilo(unsigned a, LaneVu b, LaneVu& hi, LaneVu& lo) {
-#if defined(__AVX2__)
+#if defined(__AVX512F__)
+  // As below, in one zmm register.
+  const __m512i bb = reinterpret_cast<__m512i>(b), aa = _mm512_set1_epi32(static_cast<int>(a));
+  const __m512i even = _mm512_mul_epu32(bb, aa);
+  const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(bb, 32), aa);
+  hi = reinterpret_cast<LaneVu>(_mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd));
+#elif defined(__AVX2__)
   // 32 x 32 -> 64 products of the even lanes and of the odd lanes (moved down), then the high
   // words of both interleaved back.
   const __m256i bb = reinterpret_cast<__m256i>(b), aa = _mm256_set1_epi32(static_cast<int>(a));

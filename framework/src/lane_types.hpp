@@ -1,5 +1,6 @@
 // The lane types of the CPU backend's fused kernels (cpu_fused_source.cpp): plugin math compiled
-// with `float` read as LaneF runs 8 rollouts at once, one per SIMD lane (AVX2: one register).
+// with `float` read as LaneF runs kLanes rollouts at once, one per SIMD lane (16 in one AVX-512
+// register, 8 in one AVX2 register).
 //
 // Compiled only into the generated kernel source, after <math.h> and the scalar SDK headers and
 // before `#define float ramppi::LaneF`. What a plugin's math may use on lane values:
@@ -15,15 +16,21 @@
 // sin, cos, atan, tan, exp and log are this file's own polynomials (Cephes' single-precision
 // coefficients; a few ulp from glibc's, docs/benchmarks.md gives the measured agreement).
 #pragma once
-#if defined(__AVX2__)
+#if defined(__AVX2__) || defined(__AVX512F__)
 #include <immintrin.h>
 #endif
 
 namespace ramppi {
 
+// 16 rollouts per register where the compiler targets AVX-512 (a zmm register), else 8 (AVX2's
+// ymm, or two SSE registers). Every operation is per lane, so the width changes no result.
+#if defined(__AVX512F__)
+constexpr int kLanes = 16;
+#else
 constexpr int kLanes = 8;
-typedef float LaneVf __attribute__((vector_size(32)));
-typedef int LaneVi __attribute__((vector_size(32)));
+#endif
+typedef float LaneVf __attribute__((vector_size(4 * kLanes)));
+typedef int LaneVi __attribute__((vector_size(4 * kLanes)));
 
 struct LaneM;
 struct LaneI;
@@ -108,7 +115,9 @@ inline LaneF to_float(LaneI i) { return LaneF(__builtin_convertvector(i.v, LaneV
 
 // p[i] for each lane's i (read-only data: the track grid).
 inline LaneF gather(const float* p, LaneI i) {
-#if defined(__AVX2__)
+#if defined(__AVX512F__)
+  return LaneF(reinterpret_cast<LaneVf>(_mm512_i32gather_ps(reinterpret_cast<__m512i>(i.v), p, 4)));
+#elif defined(__AVX2__)
   return LaneF(reinterpret_cast<LaneVf>(_mm256_i32gather_ps(p, reinterpret_cast<__m256i>(i.v), 4)));
 #else
   LaneVf r;

@@ -1,8 +1,8 @@
 // The CPU backend's fused lane kernels (controller.cpu.kernels = "fused": dynamics and costs of 8
-// rollouts at once in SIMD lanes, compiled at run time) against the scalar reference, on configs
+// or 16 rollouts at once in SIMD lanes, compiled at run time) against the scalar reference, on configs
 // that together use every shipped dynamics and cost plugin (tests/cuda/cuda_test_configs.hpp,
 // also the CUDA parity test's) and an out-of-tree plugin with its own disturbed step; the fused
-// results for 1 and 2 threads; and the fallback of a plugin without source text.
+// results for 1 and 2 threads and for 8 and 16 lanes; and the fallback of a plugin without source text.
 //
 // Tolerances (stated in docs/benchmarks.md): the random bits are the same; the lanes round
 // arithmetic as the scalar code does (no contraction to FMA) and differ only in sin, cos, atan
@@ -91,6 +91,32 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     CHECK(far_s <= 0.01);
     CHECK(far_r <= 0.01);
     for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
+  }
+}
+
+TEST_CASE("fused: the lane width (16 with AVX-512, 8 without) changes no bit") {
+  // Every lane operation is per lane, so the kernels compiled for 8 lanes (-mno-avx512f) and
+  // for this machine's width give the same S, rho and controls. Where the machine has no
+  // AVX-512 both are 8 wide and the test says so.
+  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+    CAPTURE(name);
+    ramppi::Controller native(make(text, name, ramppi::CpuKernels::fused, 1));
+    auto narrow_config = make(text, name, ramppi::CpuKernels::fused, 1);
+    narrow_config.settings.cpu.extra_flags = "-mno-avx512f";
+    ramppi::Controller narrow(std::move(narrow_config));
+    const std::string wide_info = native.backend().info(), narrow_info = narrow.backend().info();
+    CAPTURE(wide_info);
+    CAPTURE(narrow_info);
+    REQUIRE(narrow_info.find("(8-lane kernels") != std::string::npos);
+    if (wide_info.find("(8-lane kernels") != std::string::npos)
+      MESSAGE(name << ": this machine has no AVX-512: both builds are 8 lanes wide");
+    std::vector<float> x(native.state_dim(), 0.f);
+    if (native.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};
+    for (int it = 0; it < 2; ++it) {
+      CHECK(same_bits(native.compute(x), narrow.compute(x)));
+      CHECK(same_bits(native.diagnostics().cost, narrow.diagnostics().cost));
+      CHECK(same_bits(native.diagnostics().risk, narrow.diagnostics().risk));
+    }
   }
 }
 
