@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 #include <nvrtc.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -71,7 +73,9 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
       res.cubin.assign(std::istreambuf_iterator<char>(in), {});
       if (!res.cubin.empty()) {
         res.from_cache = true;
-        res.compile_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        res.compile_ms = std::chrono::duration<double, std::milli>(
+                             std::chrono::steady_clock::now() - t0)
+                             .count();
         return res;
       }
     }
@@ -84,7 +88,8 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   }
   nvrtcProgram prog;
   nvrtc_check(nvrtcCreateProgram(&prog, source.c_str(), "ramppi_fused.cu",
-                                 static_cast<int>(hdr_text.size()), hdr_text.data(), hdr_name.data()),
+                                 static_cast<int>(hdr_text.size()), hdr_text.data(),
+                                 hdr_name.data()),
               "nvrtcCreateProgram");
   std::vector<const char*> copts;
   for (const auto& opt : opts) copts.push_back(opt.c_str());
@@ -106,7 +111,8 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   res.cubin.resize(size);
   nvrtc_check(nvrtcGetCUBIN(prog, res.cubin.data()), "nvrtcGetCUBIN");
   nvrtcDestroyProgram(&prog);
-  res.compile_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  res.compile_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   // RAMPPI_JIT_DUMP_DIR=dir keeps the fused source and cubin for inspection
   // (cuobjdump --dump-resource-usage, nvdisasm).
   if (const char* dump = std::getenv("RAMPPI_JIT_DUMP_DIR")) {
@@ -119,9 +125,15 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
   if (o.use_cache) {
     std::error_code ec;
     fs::create_directories(file.parent_path(), ec);
-    const fs::path tmp = file.string() + ".tmp";
-    std::ofstream(tmp, std::ios::binary).write(res.cubin.data(), static_cast<std::streamsize>(res.cubin.size()));
-    fs::rename(tmp, file, ec);  // atomic: concurrent processes never read a partial file
+    // A name of this process and call: study workers (threads) and other processes that
+    // compile the same kernel at once each write their own file, and the renames are atomic.
+    static std::atomic<unsigned> serial{0};
+    const fs::path tmp = fmt::format("{}.{}-{}.tmp", file.string(), static_cast<long>(getpid()),
+                                     serial.fetch_add(1));
+    std::ofstream(tmp, std::ios::binary)
+        .write(res.cubin.data(), static_cast<std::streamsize>(res.cubin.size()));
+    fs::rename(tmp, file, ec);  // atomic: a reader never sees a partial file
+    if (ec) fs::remove(tmp, ec);
   }
   return res;
 }

@@ -4,11 +4,13 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 namespace ramppi::detail {
@@ -92,6 +94,11 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
   const fs::path lib = dir / fmt::format("cpu-{:016x}.so", key);
   r.kernels.file = lib.string();
   std::error_code ec;
+  // One compile at a time in this process (study workers load the same kernels at once: the
+  // second then finds the first's library); other processes compile under names of their own
+  // and rename, so a reader sees a whole library or none.
+  static std::mutex compile_mutex;
+  std::lock_guard<std::mutex> lock(compile_mutex);
   if (!fs::exists(lib, ec)) {
     fs::create_directories(dir, ec);
     if (ec) {
@@ -99,7 +106,9 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
                             ec.message());
       return r;
     }
-    const std::string tag = fmt::format("{:016x}-{}", key, static_cast<long>(getpid()));
+    static std::atomic<unsigned> serial{0};
+    const std::string tag = fmt::format("{:016x}-{}-{}", key, static_cast<long>(getpid()),
+                                        serial.fetch_add(1));
     const fs::path src = dir / fmt::format("cpu-{}.cpp", tag),
                    tmp = dir / fmt::format("cpu-{}.so", tag);
     {

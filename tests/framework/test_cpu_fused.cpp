@@ -13,11 +13,16 @@
 // (a sample on a discontinuity of a cost, the obstacle indicator, may flip), the control u0
 // within 1e-4.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "../cuda/cuda_test_configs.hpp"
 #include "ramppi/controller.hpp"
@@ -118,6 +123,46 @@ TEST_CASE("fused: the lane width (16 with AVX-512, 8 without) changes no bit") {
       CHECK(same_bits(native.diagnostics().risk, narrow.diagnostics().risk));
     }
   }
+}
+
+TEST_CASE("fused: controllers built at once in threads share one compile, none falls back") {
+  // A study's workers build their controllers at the same moment with an empty kernel cache:
+  // each must get the fused kernels with the noise in the lanes (before, two threads wrote one
+  // temporary name and the loser fell back to the per-batch noise, a slower path whose
+  // disturbances round differently).
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("ramppi-fused-race-" + std::to_string(static_cast<long>(getpid())));
+  std::filesystem::remove_all(dir);
+  const char* saved = std::getenv("RAMPPI_CACHE_DIR");
+  const std::string before = saved ? saved : "";
+  setenv("RAMPPI_CACHE_DIR", dir.c_str(), 1);
+  const auto configs = ramppi::test::cuda_configs();
+  const auto& [name, text] = configs.front();
+  std::vector<std::string> infos(4);
+  std::vector<std::vector<float>> us(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      ramppi::Controller c(make(text, name, ramppi::CpuKernels::fused, 1));
+      infos[t] = c.backend().info();
+      std::vector<float> x(c.state_dim(), 0.f);
+      us[t] = c.compute(x);
+    });
+  for (auto& th : threads) th.join();
+  if (saved) setenv("RAMPPI_CACHE_DIR", before.c_str(), 1);
+  else
+    unsetenv("RAMPPI_CACHE_DIR");
+  for (int t = 0; t < 4; ++t) {
+    CAPTURE(infos[t]);
+    CHECK(infos[t].find("lane kernels") != std::string::npos);
+    CHECK(same_bits(us[t], us[0]));
+  }
+  int libraries = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    libraries += e.path().extension() == ".so";
+  CHECK(libraries >= 1);
+  CHECK(libraries <= 2);  // the nominal-only and the noise-fused variants at most, no temporaries
+  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step") {
