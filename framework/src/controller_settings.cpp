@@ -175,10 +175,11 @@ const Settings<CpuSettings>& cpu_settings() {
                   "lanes: the exploration noise's Philox blocks for many steps at once in SIMD "
                   "lanes (AVX2 or SSE2, picked at load time); scalar: one stream at a time, the "
                   "reference; both give the same bits. fused: as lanes, and the dynamics and "
-                  "costs of 8 rollouts at once in SIMD lanes, in one function generated from the "
-                  "plugins' source and compiled at run time (cached); within stated tolerances "
-                  "of scalar, and the per-call lanes path when a plugin cannot be fused "
-                  "(docs/benchmarks.md)")
+                  "costs of 16 (AVX-512) or 8 rollouts at once in SIMD lanes, in one function "
+                  "generated from the plugins' source and compiled at run time (cached); within "
+                  "stated tolerances of scalar (the same bits at either width), and the per-call "
+                  "lanes path when a plugin cannot be fused (docs/benchmarks.md); about 10x "
+                  "faster than lanes")
           .text("compiler", &C::compiler,
                 "the C++ compiler (command) of the fused kernels; needs GCC vector extensions "
                 "(g++ or clang++)")

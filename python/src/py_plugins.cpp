@@ -456,7 +456,7 @@ void register_python_plugin(const std::string& kind_name, const std::string& nam
         if (vals.size() > s.capacity)
           throw std::invalid_argument(fmt::format("parameter '{}': {} defaults, capacity {}",
                                                   s.name, vals.size(), s.capacity));
-        std::memcpy(p, vals.data(), sizeof(float) * vals.size());
+        if (!vals.empty()) std::memcpy(p, vals.data(), sizeof(float) * vals.size());
         *reinterpret_cast<int*>(r->defaults.data() +
                                 s.count_offset) = static_cast<int>(vals.size());
         break;

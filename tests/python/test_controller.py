@@ -339,6 +339,8 @@ def rss_kb():
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
 
 
+@pytest.mark.skipif("libasan" in os.environ.get("LD_PRELOAD", ""),
+                    reason="under ASan (tools/sanitize.sh) its quarantine holds freed memory, so RSS grows")
 def test_memory_is_flat_over_10000_computes():
     c = ramppi.Controller.from_file(CVAR, overrides={"controller.samples": 16, "controller.rollouts": 4,
                                                      "controller.horizon": 5, "controller.threads": 1})
