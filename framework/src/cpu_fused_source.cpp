@@ -116,6 +116,19 @@ inline LaneF load_lanes(const float* p, int stride, int n) {
 inline void store_lanes(LaneF v, float* p, int n) {
   for (int l = 0; l < n; ++l) p[l] = v[l];
 }
+// p[l * stride] = v[l] for the first n lanes (one scatter where AVX-512 has it).
+inline void store_strided(LaneF v, float* p, int stride, int n) {
+#if defined(__AVX512F__)
+  if (n == ramppi::kLanes) {
+    const __m512i idx = _mm512_mullo_epi32(
+        _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15),
+        _mm512_set1_epi32(stride));
+    _mm512_i32scatter_ps(p, idx, reinterpret_cast<__m512>(v.v), 4);
+    return;
+  }
+#endif
+  for (int l = 0; l < n; ++l) p[l * stride] = v[l];
+}
 }  // namespace
 )";
   // Cost weights, in the order of out.weights.
@@ -161,7 +174,7 @@ inline void store_lanes(LaneF v, float* p, int n) {
       "      eps[i] = a->integrated ? eps[i] + e * a->dt : e;\n"
       "      const LaneF mean = ramppi::choose(centred, LaneF(a->V[k * NU + i]), LaneF(0.f));\n"
       "      u[i] = ramppi::clampf(mean + eps[i], a->u_min[i], a->u_max[i]);\n"
-      "      for (int l = 0; l < a->n; ++l) a->U[l * a->u_stride + k * NU + i] = u[i][l];\n"
+      "      store_strided(u[i], a->U + k * NU + i, a->u_stride, a->n);\n"
       "    }\n";
   s += cost_terms(c.running, "cost", "u");
   s += "    if (a->gamma != 0.f) {\n"

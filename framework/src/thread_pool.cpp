@@ -1,6 +1,19 @@
 #include "thread_pool.hpp"
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace ramppi::detail {
+
+namespace {
+constexpr int kSpin = 20000;  // polls before sleeping: about 50 us with a pause each
+inline void pause() {
+#if defined(__x86_64__)
+  _mm_pause();
+#endif
+}
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -31,6 +44,7 @@ void ThreadPool::run(int chunks, const std::function<void(int, int)>& fn) {
   }
   cv_.notify_all();
   run_chunks(fn, chunks, 0);
+  for (int i = 0; i < kSpin && busy_.load(std::memory_order_acquire) != 0; ++i) pause();
   std::unique_lock<std::mutex> l(m_);
   done_cv_.wait(l, [this] { return busy_ == 0; });
   job_ = nullptr;
@@ -58,6 +72,10 @@ void ThreadPool::work(int worker) {
   for (;;) {
     const std::function<void(int, int)>* job;
     int chunks;
+    for (int i = 0; i < kSpin && !stop_.load(std::memory_order_acquire) &&
+                    generation_.load(std::memory_order_acquire) == seen;
+         ++i)
+      pause();
     {
       std::unique_lock<std::mutex> l(m_);
       cv_.wait(l, [&] { return stop_ || generation_ != seen; });

@@ -6,6 +6,11 @@
 // further chunks; run() waits until every thread has left the job, then rethrows the first
 // exception caught. So no chunk runs once run() has returned, normally or by throwing, and the
 // caller may free what the chunks use.
+//
+// Waiting: a worker, and the caller waiting for the workers, first spin for about 50 us
+// (kSpin polls with a pause) before they sleep on a condition variable, so the several short
+// parallel loops of one controller iteration do not each pay a thread wake-up (tens of us on
+// a VM); a pool with no work sleeps.
 #pragma once
 #include <atomic>
 #include <condition_variable>
@@ -35,9 +40,9 @@ class ThreadPool {
   const std::function<void(int, int)>* job_ = nullptr;
   int chunks_ = 0;
   std::atomic<int> next_{0};
-  int busy_ = 0;
-  unsigned generation_ = 0;
-  bool stop_ = false;
+  std::atomic<int> busy_{0};             // written under m_; read without it while spinning
+  std::atomic<unsigned> generation_{0};  // likewise
+  std::atomic<bool> stop_{false};
   std::exception_ptr error_;  // the first exception of this job, under m_
 };
 
