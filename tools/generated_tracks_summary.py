@@ -225,7 +225,7 @@ def figure(ps_by, out):
                       (axes[1], "lap time, RA-MPPI / MPPI (per track)")):
         ax.axhline(1.0, color="0.5", ls="--", lw=0.8)
         ax.set_xticks(range(len(ps_by)))
-        ax.set_xticklabels([n for n, _ in ps_by], fontsize=8)
+        ax.set_xticklabels([n.replace(" (track x disturbance)", "\n(track x dist.)") for n, _ in ps_by], fontsize=8)
         ax.set_title(title, fontsize=9)
     axes[0].set_yscale("log")
     axes[0].set_ylim(8e-3, None)
