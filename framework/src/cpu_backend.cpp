@@ -7,10 +7,10 @@
 // every reduction over samples runs serially in sample order, so results are bit-identical
 // for any thread count.
 //
-// With [controller.cpu] kernels = "fused", the dynamics and the costs of 8 rollouts run at once
-// in SIMD lanes, in one generated function per stage (cpu_fused_source.cpp, compiled at run time
-// and cached, cpu_fused_jit.cpp): the nominal rollouts of 8 samples, the disturbed rollouts of
-// one sample 8 at a time. Lanes are fixed groups of sample (or rollout) indices, so results do
+// With [controller.cpu] kernels = "fused", the dynamics and the costs of L rollouts run at once
+// in SIMD lanes (L = 16 with AVX-512, else 8), in one generated function per stage
+// (cpu_fused_source.cpp, compiled at run time and cached, cpu_fused_jit.cpp): the nominal
+// rollouts of L samples, the disturbed rollouts of one sample L at a time. Lanes are fixed groups of sample (or rollout) indices, so results do
 // not depend on the thread count either. A config whose plugins cannot be fused runs the
 // per-call path, with one warning saying why.
 #include <algorithm>
