@@ -160,8 +160,9 @@ FusedCompileResult compile_fused_kernels(const std::string& source, const std::s
   const auto* noise = static_cast<const int*>(dlsym(h, "ramppi_fused_noise"));
   r.kernels.noise = noise && *noise == 1;
   const auto* lanes = static_cast<const int*>(dlsym(h, "ramppi_fused_lanes"));
-  if (lanes && *lanes >= 1 && *lanes <= kFusedMaxLanes) r.kernels.lanes = *lanes;
-  if (!r.kernels.nominal || !r.kernels.risk || !noise || !lanes)
+  const bool lanes_ok = lanes && *lanes >= 1 && *lanes <= kFusedMaxLanes;
+  if (lanes_ok) r.kernels.lanes = *lanes;
+  if (!r.kernels.nominal || !r.kernels.risk || !noise || !lanes_ok)
     r.error = fmt::format("{} lacks the kernel entry points (delete it to recompile)",
                           lib.string());
   return r;

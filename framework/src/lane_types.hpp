@@ -154,13 +154,9 @@ inline LaneF rint_lanes(LaneF x) {
   return LaneF(r);
 }
 
-// sin and cos after a three-part Cody-Waite reduction by pi/2 (accurate for |x| < ~8000 rad).
-inline void sincosf(LaneF x, LaneF* s_out, LaneF* c_out) {
-  const LaneF j = rint_lanes(x * 0.636619772367581343f);
-  const LaneVi q = __builtin_convertvector(j.v, LaneVi);
-  LaneF r = x - j * 1.5703125f;
-  r = r - j * 4.837512969970703125e-4f;
-  r = r - j * 7.54978995489188216e-8f;
+// sin and cos of r in [-pi/4, pi/4] (Cephes' single-precision polynomials), turned to the
+// quadrant q (the angle r + q pi / 2).
+inline void sincos_of_reduced(LaneF r, LaneVi q, LaneF* s_out, LaneF* c_out) {
   const LaneF z = r * r;
   const LaneF s = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
   const LaneF c =
@@ -171,22 +167,21 @@ inline void sincosf(LaneF x, LaneF* s_out, LaneF* c_out) {
   *s_out = LaneF((q & 2) != 0 ? -sv : sv);
   *c_out = LaneF(((q + 1) & 2) != 0 ? -cv : cv);
 }
+// sin and cos after a three-part Cody-Waite reduction by pi/2 (accurate for |x| < ~8000 rad).
+inline void sincosf(LaneF x, LaneF* s_out, LaneF* c_out) {
+  const LaneF j = rint_lanes(x * 0.636619772367581343f);
+  LaneF r = x - j * 1.5703125f;
+  r = r - j * 4.837512969970703125e-4f;
+  r = r - j * 7.54978995489188216e-8f;
+  sincos_of_reduced(r, __builtin_convertvector(j.v, LaneVi), s_out, c_out);
+}
 // sin(pi x) and cos(pi x) of an angle in half-turns (hd.hpp's sincos_pi): the reduction
 // r = x - j / 2, j = rint(2 x), is exact for every float x, so no Cody-Waite constants; then
 // the same polynomials on pi r in [-pi/4, pi/4] (one more rounding, of pi r).
 inline void sincos_pi(LaneF x, LaneF* s_out, LaneF* c_out) {
   const LaneF j = rint_lanes(x * 2.0f);
-  const LaneVi q = __builtin_convertvector(j.v, LaneVi);
   const LaneF r = (x - j * 0.5f) * 3.14159265358979323846f;
-  const LaneF z = r * r;
-  const LaneF s = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
-  const LaneF c =
-      1.f - 0.5f * z +
-      z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
-  const LaneVi odd = (q & 1) != 0;
-  const LaneVf sv = odd ? c.v : s.v, cv = odd ? s.v : c.v;
-  *s_out = LaneF((q & 2) != 0 ? -sv : sv);
-  *c_out = LaneF(((q + 1) & 2) != 0 ? -cv : cv);
+  sincos_of_reduced(r, __builtin_convertvector(j.v, LaneVi), s_out, c_out);
 }
 inline LaneF sin_pi(LaneF x) {
   LaneF s, c;

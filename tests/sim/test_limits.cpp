@@ -44,15 +44,15 @@ initial_state = [0.0, 0.0, 0.0, 0.0]
                      run);
 }
 
-// The message of loading `text` as a whole config (controller, world, plant, run), or "".
-std::string error_of(const std::string& text) {
+// The message of `load` (a loader of the file) on a temporary file of `text`, or "".
+template <class Load>
+std::string error_loading(const std::string& text, const char* name, Load load) {
   const fs::path file = fs::temp_directory_path() /
-                        fmt::format("ramppi_test_limits_{}.toml", getpid());
+                        fmt::format("ramppi_test_limits_{}_{}.toml", name, getpid());
   std::ofstream(file) << text;
   std::string msg;
   try {
-    const ramppi::ControllerConfig cc = ramppi::load_world_config(file);
-    (void)ramppi::load_simulation_config(file, cc);
+    load(file);
   } catch (const ramppi::ConfigError& e) {
     msg = e.what();
   }
@@ -60,19 +60,17 @@ std::string error_of(const std::string& text) {
   return msg;
 }
 
+// The message of loading `text` as a whole config (controller, world, plant, run), or "".
+std::string error_of(const std::string& text) {
+  return error_loading(text, "config", [](const fs::path& file) {
+    const ramppi::ControllerConfig cc = ramppi::load_world_config(file);
+    (void)ramppi::load_simulation_config(file, cc);
+  });
+}
+
 // The message of loading a track file of `text`, or "".
 std::string track_error(const std::string& text) {
-  const fs::path file = fs::temp_directory_path() /
-                        fmt::format("ramppi_test_limits_track_{}.toml", getpid());
-  std::ofstream(file) << text;
-  std::string msg;
-  try {
-    (void)ramppi::load_track(file);
-  } catch (const ramppi::ConfigError& e) {
-    msg = e.what();
-  }
-  fs::remove(file);
-  return msg;
+  return error_loading(text, "track", [](const fs::path& file) { (void)ramppi::load_track(file); });
 }
 
 // A unit square and a stray point far out: the grid's cells mostly lie tens of metres from any

@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "ramppi/study/bootstrap.hpp"
+#include "splitmix64.hpp"
 
 using namespace ramppi;
 
@@ -15,10 +16,7 @@ namespace {
 struct NormalDraws {
   std::uint64_t state;
   double uniform() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return (static_cast<double>((z ^ (z >> 31)) >> 11) + 0.5) * 0x1.0p-53;
+    return (static_cast<double>(test::splitmix64_next(state) >> 11) + 0.5) * 0x1.0p-53;
   }
   double draw(double mean, double sd) {
     return mean + sd * std::sqrt(-2 * std::log(uniform())) * std::cos(2 * M_PI * uniform());

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "ramppi/study/intervals.hpp"
+#include "splitmix64.hpp"
 
 using namespace ramppi;
 
@@ -39,12 +40,7 @@ double binomial_cdf(int k, int n, double p) {
 // the same counts with every standard library.
 struct PoissonDraws {
   std::uint64_t state;
-  double uniform() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  }
+  double uniform() { return static_cast<double>(test::splitmix64_next(state) >> 11) * 0x1.0p-53; }
   long long draw(double mean) {
     const double u = uniform();
     double p = std::exp(-mean), cdf = p;
