@@ -130,10 +130,17 @@ JitResult compile_fused(const std::string& source, const std::string& plugins,
     static std::atomic<unsigned> serial{0};
     const fs::path tmp = fmt::format("{}.{}-{}.tmp", file.string(), static_cast<long>(getpid()),
                                      serial.fetch_add(1));
-    std::ofstream(tmp, std::ios::binary)
-        .write(res.cubin.data(), static_cast<std::streamsize>(res.cubin.size()));
-    fs::rename(tmp, file, ec);  // atomic: a reader never sees a partial file
-    if (ec) fs::remove(tmp, ec);
+    // The cache is an optimisation: a write that fails (a full disk) leaves no file, and the
+    // kernel compiled here is used all the same.
+    bool written;
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      out.write(res.cubin.data(), static_cast<std::streamsize>(res.cubin.size()));
+      out.close();
+      written = !out.fail();
+    }
+    if (written) fs::rename(tmp, file, ec);  // atomic: a reader never sees a partial file
+    if (!written || ec) fs::remove(tmp, ec);
   }
   return res;
 }
