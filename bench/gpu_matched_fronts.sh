@@ -16,8 +16,11 @@ source bench/device_env.sh
 limit=${1:-540}
 laps=${LAPS:-25}
 seeds=${SEEDS:-21,22,23,24}
+workers=${WORKERS:-2}
+# The study files cap a run at 150 s (their 3 tuning laps); LAPS laps need up to 15 s each.
+duration=${DURATION:-$(( laps * 15 + 20 ))}
 exp=experiments/2026-12-24-matched-fronts
-runs=/tmp/runs/matched_fronts_gpu
+runs=/tmp/runs/${NAME:-matched_fronts_gpu}
 mkdir -p "$runs"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 start=$(date +%s)
@@ -30,11 +33,13 @@ for d in gaussian uniform impulse; do
     awk -F, -v n="${c}_$d" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i ~ /\./) k[i] = $i; next }
       { s = ""; for (i in k) s = s " --set " k[i] "=" $i; print n "-trial" $1 s }' "$f" > "$runs/${c}_$d.points"
     while read -r name sets; do
+      # ONLY (an extended regex of point names, e.g. 'mppi_uniform-trial3[23]') runs a subset.
+      [[ -z "${ONLY:-}" || "$name" =~ ^(${ONLY:-})$ ]] || continue
       # shellcheck disable=SC2086
       timeout "$limit" ./build/ramppi study "$exp/study_${c}_$d.toml" --out "$runs/$name" \
-        --quiet --no-plot --seeds "$seeds" --laps "$laps" --workers 2 $sets \
+        --quiet --no-plot --seeds "$seeds" --laps "$laps" --workers "$workers" $sets \
         --set controller.backend=cuda --set controller.samples=1024 --set controller.rollouts=300 \
-        --set controller.cuda.fast_math=true --set run.log_every=4 > "$runs/$name.txt" 2>&1 &
+        --set controller.cuda.fast_math=true --set run.log_every=4 --set run.duration_s="$duration" > "$runs/$name.txt" 2>&1 &
       pids+=($!)
       echo "$name:$sets" >> "$OUTDIR/fronts_gpu.txt"
     done < "$runs/${c}_$d.points"
@@ -42,5 +47,5 @@ for d in gaussian uniform impulse; do
 done
 for p in "${pids[@]}"; do wait "$p"; done
 echo "wall $(( $(date +%s) - start )) s (seeds $seeds, $laps laps; a study cut by the time limit resumes)" | tee -a "$OUTDIR/fronts_gpu.txt"
-tar -C /tmp/runs --exclude=log.csv --exclude='log.csv.tmp' -czf "$OUTDIR/matched_fronts_gpu.tar.gz" matched_fronts_gpu
-ls -la "$OUTDIR/matched_fronts_gpu.tar.gz"
+tar -C /tmp/runs --exclude=log.csv --exclude='log.csv.tmp' -czf "$OUTDIR/${NAME:-matched_fronts_gpu}.tar.gz" "${NAME:-matched_fronts_gpu}"
+ls -la "$OUTDIR/${NAME:-matched_fronts_gpu}.tar.gz"

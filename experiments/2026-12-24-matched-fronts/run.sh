@@ -4,8 +4,8 @@
 # Started with the tune files' 24 trials; after 30 minutes (3 to 7 trials each on the loaded
 # machine) cut to 16 trials each with --trials (the resume route: the finished trials kept).
 # MPPI's uniform and impulse searches were slower (half their trials failed, each failed run
-# driving the full 150 s): at 23:20 UTC they were cut at 8 trials (TRIALS=8 for those two), so
-# for uniform and impulse RA-MPPI had twice MPPI's budget.
+# driving the full 150 s): at 23:20 UTC they were cut at 8 trials, and resumed to 16 on
+# 2026-12-25 (this script as it is; the four finished searches had nothing left to do).
 #   experiments/2026-12-24-matched-fronts/run.sh   (from anywhere; build/ built)
 set -euo pipefail
 cd "$(dirname "$0")"
