@@ -143,5 +143,30 @@ inline float per_component(const float* v, int n, int i) { return n == 1 ? v[0] 
 inline LaneF uniform_draw(RngStream& rng, float lo, float hi) {
   return fminf(fmaxf(lo + (hi - lo) * rng.uniform(), LaneF(lo)), LaneF(hi));
 }
+inline int selected_count(int n_components, int dim) {
+  return n_components > 0 ? n_components : dim;
+}
+// The same draws and operations as distributions.hpp's sphere_normals, the fallback of a zero
+// norm chosen per lane.
+inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z) {
+  LaneF norm2 = 0.f;
+  for (int c = 0; c < m; ++c) {
+    z[c] = rng.normal();
+    norm2 += z[c] * z[c];
+  }
+  if (m == 0) return LaneF(0.f);
+  const LaneM ok = norm2 > LaneF(0.f);
+  z[0] = choose(ok, z[0], LaneF(1.f));
+  norm2 = choose(ok, norm2, LaneF(1.f));
+  return LaneF(radius) / sqrtf(norm2);
+}
+inline void scatter_components(const LaneF* v, LaneF scale, const float* components,
+                               int n_components, int dim, LaneF* w) {
+  const int m = selected_count(n_components, dim);
+  for (int c = 0; c < m; ++c) {
+    const int i = n_components > 0 ? static_cast<int>(components[c]) : c;
+    if (i < dim) w[i] = scale * v[c];
+  }
+}
 
 }  // namespace ramppi

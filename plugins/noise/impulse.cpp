@@ -17,10 +17,12 @@ struct ImpulseNoise {
     const int m = ramppi::selected_count(p.n_components, dim);
     // The direction is drawn whether or not the jump happens: the same stream then gives the
     // same directions for every p (common random numbers when comparing rates).
-    const bool jump = rng.uniform() < p.p;
+    // No branch on the jump (a mask in SIMD lanes): without one the direction is zeroed, so
+    // w stays +0.
+    const auto jump = rng.uniform() < p.p;
     float z[ramppi::kMaxStateDim];
     const float scale = ramppi::sphere_normals(rng, m, p.a, z);
-    if (!jump) return;
+    for (int c = 0; c < m; ++c) z[c] = ramppi::choose(jump, z[c], 0.f);
     ramppi::scatter_components(z, scale, p.components, p.n_components, dim, w);
   }
 };

@@ -71,6 +71,10 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     const std::string info = one.backend().info();
     CAPTURE(info);
     REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
+    // The noise in the lanes too, except where a plugin's draws depend on their values (the
+    // rejection loop of the Student-t's Gamma, also in the mixture): those are called per batch.
+    const bool noise_in_lanes = name != "student_t" && name.rfind("mixture", 0) != 0;
+    CHECK((info.find("called per batch") == std::string::npos) == noise_in_lanes);
     std::vector<float> x(ref.state_dim(), 0.f);
     if (ref.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};  // on the paper's track
     const std::vector<float> u_ref = ref.compute(x);
