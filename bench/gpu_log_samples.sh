@@ -27,7 +27,8 @@ for rep in 1 2 3; do
       "$k" "$rep" "$(awk "BEGIN{print $t1 - $t0}")" "$n" "$it" | tee -a "$f"
   done
 done
-/usr/bin/python3 - "$O/run_k32_1/samples.npz" <<'PY' 2>&1 | tee -a "$f"
+# The device image's numpy is in the python3 on PATH (its /usr/bin/python3 has none).
+"${PYTHON:-python3}" - "$O/run_k32_1/samples.npz" <<'PY' 2>&1 | tee -a "$f"
 import sys
 import numpy as np
 z = np.load(sys.argv[1])
