@@ -60,6 +60,7 @@ struct Scratch {
   std::vector<float> z;                           // one sample's exploration normals: [K][nu]
   std::vector<float> rx, rxn, w;                  // risk rollouts: [N][nx]
   std::vector<float> step_cost, L, peak, sorted;  // [N]
+  std::vector<float> packed_L, packed_peak;       // [kFusedMaxLanes]: several samples per call
   std::vector<float> wk;                          // fused: the disturbances of all steps [K][N][nx]
 };
 
@@ -164,6 +165,8 @@ class CpuBackend final : public Backend {
       s.L.resize(N_);
       s.peak.resize(N_);
       s.sorted.resize(N_);
+      s.packed_L.resize(kFusedMaxLanes);
+      s.packed_peak.resize(kFusedMaxLanes);
     }
     world_ = c.world ? c.world->view() : World{};
     if (c.settings.cpu.kernels == CpuKernels::fused ||
@@ -200,8 +203,8 @@ class CpuBackend final : public Backend {
       if (!fused_.nominal)  // the fused kernel draws the samples itself
         for (int m = m0; m < m1; ++m) sample_controls(m, s.z.data());
       rollout(m0, m1, s);
+      risk_of_chunk(m0, m1, s);
       for (int m = m0; m < m1; ++m) {
-        rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
         St_[m] = finite_or_inf(
             N_ > 0 ? penalised_cost(S_[m], rho_[m], c_.risk.bound, c_.risk.penalty) : S_[m]);
       }
@@ -323,6 +326,53 @@ class CpuBackend final : public Backend {
     for (int i = 0; i < n; ++i) S_[m0 + i] = cost[i];
   }
 
+  // rho_m for the samples m0 .. m1 - 1 of a chunk (0 without risk rollouts). With the noise
+  // fused and N at most half the lane width, the N rollouts of several samples share one call
+  // (the same per-lane operations and streams: the same bits as one sample per call).
+  void risk_of_chunk(int m0, int m1, Scratch& s) {
+    const int per_call = fused_.risk && fused_.noise && N_ > 0 ? fused_.lanes / N_ : 1;
+    if (N_ == 0 || per_call < 2) {
+      for (int m = m0; m < m1; ++m) rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
+      return;
+    }
+    FusedRiskArgs a = risk_args(m0);
+    a.per_sample = N_;
+    a.rollout0 = 0;
+    a.L = s.packed_L.data();
+    a.peak = s.packed_peak.data();
+    for (int m = m0; m < m1; m += per_call) {
+      const int p = std::min(per_call, m1 - m);
+      a.n = p * N_;
+      a.sample = m;
+      a.U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+      fused_.risk(&a);
+      for (int i = 0; i < p; ++i) {
+        std::copy_n(s.packed_L.data() + i * N_, N_, s.L.data());
+        std::copy_n(s.packed_peak.data() + i * N_, N_, s.peak.data());
+        rho_[m + i] = risk_from_losses(s);
+      }
+    }
+  }
+
+  // The fused risk kernel's arguments for sample m, one sample per call.
+  FusedRiskArgs risk_args(int m) {
+    FusedRiskArgs a{};
+    a.params = fused_params_.data();
+    a.weights = fused_weights_.data();
+    a.ctx = &ctx_;
+    a.per_sample = N_;
+    a.U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    a.u_stride = K_ * nu_;
+    a.seed = c_.settings.seed;
+    a.iteration = iteration_;
+    a.sample = m;
+    a.w_step_stride = N_ * nx_;
+    a.g = c_.disturbance.scale.data();
+    a.K = K_;
+    a.dt = c_.settings.dt_s;
+    return a;
+  }
+
   // Lines 14-21 for one sample: N disturbed rollouts under u^m, L^{m,n} = sum_k l(x~_k),
   // variance scaling with B, then the risk plugin's rho_m.
   float risk_of(int m, Scratch& s) {
@@ -335,18 +385,7 @@ class CpuBackend final : public Backend {
         check_status(noise.sample(c_.disturbance.noise.params(), nx_, N, c_.settings.seed,
                                   kRngDisturbance, iteration_, m, 0, k, s.wk.data() + k * stride),
                      c_.disturbance.noise, "sample");
-      FusedRiskArgs a{};
-      a.params = fused_params_.data();
-      a.weights = fused_weights_.data();
-      a.ctx = &ctx_;
-      a.U = U;
-      a.seed = c_.settings.seed;
-      a.iteration = iteration_;
-      a.sample = m;
-      a.w_step_stride = stride;
-      a.g = c_.disturbance.scale.data();
-      a.K = K_;
-      a.dt = c_.settings.dt_s;
+      FusedRiskArgs a = risk_args(m);
       for (int g = 0; g < N; g += fused_.lanes) {
         a.n = std::min(fused_.lanes, N - g);
         a.rollout0 = g;

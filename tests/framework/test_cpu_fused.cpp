@@ -129,6 +129,43 @@ TEST_CASE("fused: the lane width (16 with AVX-512, 8 without) changes no bit") {
   }
 }
 
+TEST_CASE("fused: the risk rollouts of several samples in one call give the same bits") {
+  // With the noise in the lanes and N at most half the lane width, one call of the risk kernel
+  // rolls out the N rollouts of floor(lanes / N) samples. The 8-lane kernels pack fewer (N 5:
+  // none), so against them the packing must change no bit; against the scalar reference the
+  // usual tolerances (a sample mixed up with its neighbour would be far outside them).
+  const auto configs = ramppi::test::cuda_configs();
+  const std::string text = configs.front().second;  // cvar, Gaussian noise (fused)
+  for (int N : {1, 5, 8}) {
+    CAPTURE(N);
+    auto with_n = [&](ramppi::CpuKernels k, const char* flags) {
+      auto c = make(text, "cvar", k, 1);
+      c.settings.rollouts = N;
+      c.settings.cpu.extra_flags = flags;
+      return c;
+    };
+    ramppi::Controller wide(with_n(ramppi::CpuKernels::fused, ""));
+    ramppi::Controller narrow(with_n(ramppi::CpuKernels::fused, "-mno-avx512f"));
+    ramppi::Controller ref(with_n(ramppi::CpuKernels::scalar, ""));
+    const std::string info = wide.backend().info();
+    CAPTURE(info);
+    REQUIRE(info.find("called per batch") == std::string::npos);
+    if (info.find("(8-lane kernels") != std::string::npos)
+      MESSAGE("this machine has no AVX-512: both builds are 8 lanes wide");
+    std::vector<float> x(wide.state_dim(), 0.f);
+    for (int it = 0; it < 2; ++it) {
+      const auto u_wide = wide.compute(x), u_narrow = narrow.compute(x), u_ref = ref.compute(x);
+      CHECK(same_bits(u_wide, u_narrow));
+      CHECK(same_bits(wide.diagnostics().risk, narrow.diagnostics().risk));
+      CHECK(same_bits(wide.diagnostics().cost, narrow.diagnostics().cost));
+      const auto [far_r, worst_r] = spread(wide.diagnostics().risk, ref.diagnostics().risk);
+      CAPTURE(worst_r);
+      CHECK(far_r <= 0.01);
+      for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u_wide[j] - u_ref[j]) <= 1e-4f);
+    }
+  }
+}
+
 TEST_CASE("fused: controllers built at once in threads share one compile, none falls back") {
   // A study's workers build their controllers at the same moment with an empty kernel cache:
   // each must get the fused kernels with the noise in the lanes (before, two threads wrote one
