@@ -60,7 +60,7 @@ struct Scratch {
   std::vector<float> z;                           // one sample's exploration normals: [K][nu]
   std::vector<float> rx, rxn, w;                  // risk rollouts: [N][nx]
   std::vector<float> step_cost, L, peak, sorted;  // [N]
-  std::vector<float> packed_L, packed_peak;       // [kFusedMaxLanes]: several samples per call
+  std::vector<float> chunk_L, chunk_peak;         // fused noise: the chunk's [kChunk][N]
   std::vector<float> wk;                          // fused: the disturbances of all steps [K][N][nx]
 };
 
@@ -165,8 +165,8 @@ class CpuBackend final : public Backend {
       s.L.resize(N_);
       s.peak.resize(N_);
       s.sorted.resize(N_);
-      s.packed_L.resize(kFusedMaxLanes);
-      s.packed_peak.resize(kFusedMaxLanes);
+      s.chunk_L.resize(static_cast<size_t>(kChunk) * N_);
+      s.chunk_peak.resize(static_cast<size_t>(kChunk) * N_);
     }
     world_ = c.world ? c.world->view() : World{};
     if (c.settings.cpu.kernels == CpuKernels::fused ||
@@ -327,30 +327,27 @@ class CpuBackend final : public Backend {
   }
 
   // rho_m for the samples m0 .. m1 - 1 of a chunk (0 without risk rollouts). With the noise
-  // fused and N at most half the lane width, the N rollouts of several samples share one call
-  // (the same per-lane operations and streams: the same bits as one sample per call).
+  // fused, the chunk's (m1 - m0) N rollouts run as one list, kLanes at a time across sample
+  // boundaries, so no call leaves lanes idle but the chunk's last (the same per-lane operations
+  // and streams: the same bits as one sample per call).
   void risk_of_chunk(int m0, int m1, Scratch& s) {
-    const int per_call = fused_.risk && fused_.noise && N_ > 0 ? fused_.lanes / N_ : 1;
-    if (N_ == 0 || per_call < 2) {
+    if (N_ == 0 || !fused_.risk || !fused_.noise) {
       for (int m = m0; m < m1; ++m) rho_[m] = N_ > 0 ? risk_of(m, s) : 0.f;
       return;
     }
     FusedRiskArgs a = risk_args(m0);
-    a.per_sample = N_;
-    a.rollout0 = 0;
-    a.L = s.packed_L.data();
-    a.peak = s.packed_peak.data();
-    for (int m = m0; m < m1; m += per_call) {
-      const int p = std::min(per_call, m1 - m);
-      a.n = p * N_;
-      a.sample = m;
-      a.U = U_.data() + static_cast<size_t>(m) * K_ * nu_;
+    const int total = (m1 - m0) * N_;
+    for (int f = 0; f < total; f += fused_.lanes) {
+      a.n = std::min(fused_.lanes, total - f);
+      a.rollout0 = f;
+      a.L = s.chunk_L.data() + f;
+      a.peak = s.chunk_peak.data() + f;
       fused_.risk(&a);
-      for (int i = 0; i < p; ++i) {
-        std::copy_n(s.packed_L.data() + i * N_, N_, s.L.data());
-        std::copy_n(s.packed_peak.data() + i * N_, N_, s.peak.data());
-        rho_[m + i] = risk_from_losses(s);
-      }
+    }
+    for (int m = m0; m < m1; ++m) {
+      std::copy_n(s.chunk_L.data() + (m - m0) * N_, N_, s.L.data());
+      std::copy_n(s.chunk_peak.data() + (m - m0) * N_, N_, s.peak.data());
+      rho_[m] = risk_from_losses(s);
     }
   }
 

@@ -39,20 +39,20 @@ struct FusedNominalArgs {
 
 // Disturbed rollouts under the samples' controls U (lines 14-17): L = sum_k l(x~_k),
 // peak = max_k l(x~_k); the disturbances drawn in the lanes by the noise plugin's math, or (when
-// the noise plugin does not compile in lanes, FusedKernels::noise false) beforehand into w. Lane
-// i rolls out rollout rollout0 + i % per_sample of sample sample + i / per_sample: one sample's
-// rollouts (per_sample >= n), or with the noise fused the N rollouts of several samples at once
-// (per_sample = N, when N is at most half the lane width).
+// the noise plugin does not compile in lanes, FusedKernels::noise false) beforehand into w. The
+// rollouts of samples sample, sample + 1, ... counted on from rollout0 (f = rollout0 + i for
+// lane i): rollout f % per_sample of sample sample + f / per_sample, per_sample = N. Without
+// the noise fused, every call stays within one sample (rollout0 + n <= N).
 struct FusedRiskArgs {
   const void* const* params;
   const float* weights;
   const CostContext* ctx;
   int n;                    // rollouts in this call, 1..kLanes
-  int per_sample;           // rollouts of each sample in this call (>= 1)
+  int per_sample;           // N, the rollouts of each sample
   const float* U;           // the first sample's controls [K][nu]; sample i's at U + i * u_stride
   int u_stride;
   unsigned long long seed;  // with the noise fused: the disturbance streams of
-  unsigned iteration;       //   (iteration, sample + i / per_sample, rollout0 + i % per_sample, k)
+  unsigned iteration;       //   (iteration, sample + f / N, f % N, k)
   int sample;
   int rollout0;
   const float* w;     // rollout 0's w at step 0 [nx]; rollout i, step k at

@@ -129,14 +129,15 @@ TEST_CASE("fused: the lane width (16 with AVX-512, 8 without) changes no bit") {
   }
 }
 
-TEST_CASE("fused: the risk rollouts of several samples in one call give the same bits") {
-  // With the noise in the lanes and N at most half the lane width, one call of the risk kernel
-  // rolls out the N rollouts of floor(lanes / N) samples. The 8-lane kernels pack fewer (N 5:
-  // none), so against them the packing must change no bit; against the scalar reference the
-  // usual tolerances (a sample mixed up with its neighbour would be far outside them).
+TEST_CASE("fused: risk rollouts of several samples in one call give the same bits") {
+  // With the noise in the lanes a chunk's N rollouts per sample run as one list, lanes at a
+  // time across sample boundaries; 8 and 16 lanes cut that list differently (N 5: a call holds
+  // parts of 2 or of 4 samples), so between them the cut must change no bit; against the
+  // scalar reference the usual tolerances (a rollout given another sample's controls or
+  // stream is far outside them: checked by breaking the kernel's rollout index).
   const auto configs = ramppi::test::cuda_configs();
   const std::string text = configs.front().second;  // cvar, Gaussian noise (fused)
-  for (int N : {1, 5, 8}) {
+  for (int N : {1, 5, 8, 40}) {
     CAPTURE(N);
     auto with_n = [&](ramppi::CpuKernels k, const char* flags) {
       auto c = make(text, "cvar", k, 1);
