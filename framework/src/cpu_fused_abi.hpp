@@ -47,9 +47,9 @@ struct FusedRiskArgs {
   const void* const* params;
   const float* weights;
   const CostContext* ctx;
-  int n;                    // rollouts in this call, 1..kLanes
-  int per_sample;           // N, the rollouts of each sample
-  const float* U;           // the first sample's controls [K][nu]; sample i's at U + i * u_stride
+  int n;           // rollouts in this call, 1..kLanes
+  int per_sample;  // N, the rollouts of each sample
+  const float* U;  // the first sample's controls [K][nu]; sample i's at U + i * u_stride
   int u_stride;
   unsigned long long seed;  // with the noise fused: the disturbance streams of
   unsigned iteration;       //   (iteration, sample + f / N, f % N, k)
