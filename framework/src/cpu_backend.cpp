@@ -351,7 +351,7 @@ class CpuBackend final : public Backend {
     }
   }
 
-  // The fused risk kernel's arguments for sample m, one sample per call.
+  // The fused risk kernel's arguments from sample m on (n, rollout0, w, L and peak per call).
   FusedRiskArgs risk_args(int m) {
     FusedRiskArgs a{};
     a.params = fused_params_.data();
