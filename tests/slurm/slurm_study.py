@@ -230,7 +230,9 @@ again = run([ramppi, "study", tiny, "--out", S, "--executor", "slurm"]).stdout
 check("nothing to submit" in again, "submitted again when finished: nothing to submit")
 
 # ---- 2. faults: a point that cannot run, a task cancelled mid-point, resubmission
-write("long.toml", base(60.0))
+# Long enough that the cancel below lands mid-run (a 60 s run took 0.26 s once the fused risk
+# kernel packed rollouts of several samples per call, and the cancelled point finished first).
+write("long.toml", base(600.0))
 faults = write("faults.toml", """
 [study]
 base = "long.toml"
