@@ -165,8 +165,6 @@ class CpuBackend final : public Backend {
       s.L.resize(N_);
       s.peak.resize(N_);
       s.sorted.resize(N_);
-      s.chunk_L.resize(static_cast<size_t>(kChunk) * N_);
-      s.chunk_peak.resize(static_cast<size_t>(kChunk) * N_);
     }
     world_ = c.world ? c.world->view() : World{};
     if (c.settings.cpu.kernels == CpuKernels::fused ||
@@ -174,6 +172,11 @@ class CpuBackend final : public Backend {
       load_fused();
     if (fused_.nominal && !fused_.noise)
       for (auto& s : scratch_) s.wk.resize(static_cast<size_t>(K_) * N_ * nx_);
+    if (fused_.risk && fused_.noise)
+      for (auto& s : scratch_) {
+        s.chunk_L.resize(static_cast<size_t>(kChunk) * N_);
+        s.chunk_peak.resize(static_cast<size_t>(kChunk) * N_);
+      }
   }
 
   std::string name() const override { return "cpu"; }
@@ -345,9 +348,8 @@ class CpuBackend final : public Backend {
       fused_.risk(&a);
     }
     for (int m = m0; m < m1; ++m) {
-      std::copy_n(s.chunk_L.data() + (m - m0) * N_, N_, s.L.data());
-      std::copy_n(s.chunk_peak.data() + (m - m0) * N_, N_, s.peak.data());
-      rho_[m] = risk_from_losses(s);
+      const size_t at = static_cast<size_t>(m - m0) * N_;
+      rho_[m] = risk_from_losses(s.chunk_L.data() + at, s.chunk_peak.data() + at, s);
     }
   }
 
@@ -394,7 +396,7 @@ class CpuBackend final : public Backend {
     } else {
       risk_rollouts_per_call(m, U, s);
     }
-    return risk_from_losses(s);
+    return risk_from_losses(s.L.data(), s.peak.data(), s);
   }
 
   void risk_rollouts_per_call(int m, const float* U, Scratch& s) {
@@ -426,15 +428,16 @@ class CpuBackend final : public Backend {
     }
   }
 
-  // Lines 18-21: variance scaling with B, then the risk plugin's rho_m.
-  float risk_from_losses(Scratch& s) {
+  // Lines 18-21 on one sample's N losses L and peaks: variance scaling of L with B (in place),
+  // then the risk plugin's rho_m.
+  float risk_from_losses(float* L, const float* peak, Scratch& s) {
     const int N = N_;
     double sum = 0;
-    for (int n = 0; n < N; ++n) sum += s.L[n];
+    for (int n = 0; n < N; ++n) sum += L[n];
     const float mean = static_cast<float>(sum / N);
     const float B = c_.risk.variance_scale;
-    for (int n = 0; n < N; ++n) s.L[n] = variance_scaled(s.L[n], mean, B);
-    RiskSamplesView view{s.L.data(), s.peak.data(), s.sorted.data(), N};
+    for (int n = 0; n < N; ++n) L[n] = variance_scaled(L[n], mean, B);
+    RiskSamplesView view{L, peak, s.sorted.data(), N};
     float rho = 0;
     check_status(c_.risk_metric.descriptor().risk->evaluate(c_.risk_metric.params(), &view, &rho),
                  c_.risk_metric, "evaluate");
