@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from matched import DISTURBANCES, HERE, SHORT, ratio_interval, rows  # noqa: E402
+from matched import DISTURBANCES, HERE, SHORT, matched_point, ratio_interval, rows  # noqa: E402
 
 from scipy.stats import chi2  # noqa: E402
 
@@ -128,12 +128,11 @@ def report(runs, d, out):
     print("|---|---|---|---|---|---|---|---|---|", file=out)
     for m in sorted(mppi, key=lambda p: p["sel_lap"]):
         for slack in (0.0, 0.05):
-            ok = [r for r in ra if r["sel_lap"] <= m["sel_lap"] * (1 + slack)]
-            if not ok:
+            r = matched_point(m, ra, slack)
+            if r is None:
                 print(f"| {m['name']} | {m['lap'][0]:.3f} | {m['events']} / {m['laps']} | "
                       f"+{slack:.0%} | none as fast | | | | |", file=out)
                 continue
-            r = min(ok, key=lambda p: (p["sel_rate"], p["sel_lap"]))
             v, lo, hi = ratio_interval(r["events"], r["laps"], m["events"], m["laps"])
             print(f"| {m['name']} | {m['lap'][0]:.3f} | {m['events']} / {m['laps']} | "
                   f"+{slack:.0%} | {r['name']} | {r['lap'][0]:.3f} | {r['events']} / {r['laps']} | "

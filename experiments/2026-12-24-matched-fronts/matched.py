@@ -80,6 +80,14 @@ def trial_failures(controller, disturbance):
     return len(t), runs, failed, kinds
 
 
+def matched_point(m, ra, slack):
+    """The rule: the RA-MPPI front point with the fewest collisions per lap on the tuning seeds
+    among those whose tuning lap time is at most (1 + slack) times MPPI point m's (ties: the
+    faster); None where none is as fast."""
+    ok = [r for r in ra if r["sel_lap"] <= m["sel_lap"] * (1 + slack)]
+    return min(ok, key=lambda p: (p["sel_rate"], p["sel_lap"])) if ok else None
+
+
 SHORT = {"cost.3.v_ref": "v_ref", "cost.1.weight": "w_obs", "cost.0.weight": "w_bnd",
          "controller.lambda": "lambda", "controller.risk.penalty": "A",
          "controller.risk.bound": "C_u", "controller.risk.alpha": "alpha"}
@@ -121,12 +129,11 @@ def report(d):
     out = []
     for m in sorted(mppi, key=lambda p: p["sel_lap"]):
         for slack in (0.0, 0.05):
-            ok = [r for r in ra if r["sel_lap"] <= m["sel_lap"] * (1 + slack)]
-            if not ok:
+            r = matched_point(m, ra, slack)
+            if r is None:
                 print(f"| {m['name']} | {m['lap']:.3f} | {m['events']} / {m['laps']} | "
                       f"+{slack:.0%} | none as fast | | | | |")
                 continue
-            r = min(ok, key=lambda p: (p["sel_rate"], p["sel_lap"]))
             v, lo, hi = ratio_interval(r["events"], r["laps"], m["events"], m["laps"])
             print(f"| {m['name']} | {m['lap']:.3f} | {m['events']} / {m['laps']} | +{slack:.0%} | "
                   f"{r['name']} | {r['lap']:.3f} | {r['events']} / {r['laps']} | "
