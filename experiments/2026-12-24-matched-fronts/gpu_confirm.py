@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The GPU confirmation of this folder's fronts: every front point of the six searches re-run at
 the paper's size (RA-MPPI M 1024 x N 300, MPPI the same 307 200 trajectories, CUDA, fast math)
-on seeds 21-24, which no search or CPU evaluation saw (bench/gpu_matched_fronts.sh, one H100,
+on seeds 21-24, which no search or CPU evaluation saw (gpu_run.sh, one H100,
 2026-12-25). Writes matched_gpu.md (per point and the matched-lap-time ratios) and
 fronts_gpu.png.
 

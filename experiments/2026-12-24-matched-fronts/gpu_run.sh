@@ -7,9 +7,9 @@
 # (default 25; about 6 minutes of one H100 for about 20 points, from gpu_race.sh's rate of
 # about 5.7 laps a second with a dozen runs at once). The study folders (without the per-step
 # logs) come back as a tarball. Carry the build: bench/gpu_issue28.sh --pack build (build-rel).
-#   bench/gpu_matched_fronts.sh [SECONDS (default 540)]
+#   experiments/2026-12-24-matched-fronts/gpu_run.sh [SECONDS (default 540)]
 set -u
-root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
 if [ -x build-rel/ramppi ] && [ ! -x build/ramppi ]; then cp -r build-rel build; fi
 source bench/device_env.sh
