@@ -2,9 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <cstring>
-#include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
@@ -14,8 +14,8 @@
 #include <optional>
 
 #include "ramppi/config.hpp"
-#include "ramppi/error.hpp"
 #include "ramppi/config_reader.hpp"
+#include "ramppi/error.hpp"
 
 namespace fs = std::filesystem;
 
@@ -52,7 +52,8 @@ Override make_override(std::string path, const toml::node& value) {
 Override parse_override(const std::string& key_value) {
   const auto eq = key_value.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError(fmt::format("--set {}: write key=value (e.g. controller.backend=cuda)", key_value));
+    throw ConfigError(
+        fmt::format("--set {}: write key=value (e.g. controller.backend=cuda)", key_value));
   const std::string key = key_value.substr(0, eq), text = key_value.substr(eq + 1);
   toml::table holder;
   try {
@@ -70,7 +71,8 @@ std::vector<std::string> split_path(const std::string& path) {
   std::string cur;
   for (char c : path) {
     if (c == '.') parts.push_back(cur), cur.clear();
-    else cur += c;
+    else
+      cur += c;
   }
   parts.push_back(cur);
   return parts;
@@ -139,17 +141,31 @@ void erase_path(toml::table& doc, const std::string& path) {
   if (p && p->is_table()) p->as_table()->erase(parts.back());
 }
 
+namespace {
+
+// `dir / p` made absolute without touching errors: a name the file system refuses (too long, a
+// bad component) stays as written, lexically normalised, so the loader that opens it later says
+// which file it could not read instead of a std::filesystem_error escaping here.
+std::string absolute_path(const fs::path& dir, const fs::path& p) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(dir / p, ec);
+  if (ec) c = (dir / p).lexically_normal();
+  return c.string();
+}
+
+}  // namespace
+
 void absolutize(toml::table& doc, const fs::path& dir) {
   if (auto w = doc["world"].as_table())
     if (auto t = (*w)["track"].as_string()) {
       fs::path p(t->get());
-      if (p.is_relative()) *t = fs::weakly_canonical(dir / p).string();
+      if (p.is_relative()) *t = absolute_path(dir, p);
     }
   if (auto a = doc["plugin_path"].as_array())
     for (auto& n : *a)
       if (auto s = n.as_string()) {
         fs::path p(s->get());
-        if (p.is_relative()) *s = fs::weakly_canonical(dir / p).string();
+        if (p.is_relative()) *s = absolute_path(dir, p);
       }
 }
 
@@ -159,12 +175,15 @@ namespace {
 
 // A new, empty file in the system's temp folder, named after `config`.
 fs::path new_temp_file(const fs::path& config) {
-  std::string name =
-      (fs::temp_directory_path() / fmt::format("ramppi-{}-XXXXXX.toml", config.stem().string())).string();
+  std::string name = (fs::temp_directory_path() /
+                      fmt::format("ramppi-{}-XXXXXX.toml", config.stem().string()))
+                         .string();
   const int fd = mkstemps(name.data(), 5);
   if (fd < 0)
-    throw std::runtime_error(fmt::format("cannot create a file in {} for the --set config: set TMPDIR "
-                                         "to a folder you can write", fs::temp_directory_path().string()));
+    throw std::runtime_error(
+        fmt::format("cannot create a file in {} for the --set config: set TMPDIR "
+                    "to a folder you can write",
+                    fs::temp_directory_path().string()));
   close(fd);
   return name;
 }
@@ -192,8 +211,8 @@ fs::path config_with_overrides(const fs::path& config, const std::vector<std::st
   out << "\n" << doc << "\n";
   out.close();  // the buffered text reaches the file here: a full disk shows now, not never
   if (!out)
-    throw std::runtime_error(fmt::format("cannot write {}: {}: check the free space",
-                                         file.string(), std::strerror(errno ? errno : EIO)));
+    throw std::runtime_error(fmt::format("cannot write {}: {}: check the free space", file.string(),
+                                         std::strerror(errno ? errno : EIO)));
   return file;
 }
 

@@ -402,3 +402,22 @@ TEST_CASE("a car drives generated tracks (race config, M 64 x N 4, two seconds)"
   }
   fs::remove_all(dir);
 }
+
+// Found by fuzz_loaders: a relative world.track longer than a file name may be made absolute
+// threw std::filesystem_error ("File name too long") out of the --set route. Now the name stays
+// as written and the track loader says which file it cannot read, as for any missing file.
+TEST_CASE("a world.track name the file system refuses is a ConfigError naming it, on --set") {
+  const fs::path src(RAMPPI_SOURCE_DIR);
+  const fs::path dir = fs::temp_directory_path() / "ramppi_test_long_track_name";
+  fs::create_directories(dir);
+  const std::string name(5000, 'x');
+  const fs::path file = config_with_overrides(src / "configs/ra_mppi_race_speed.toml",
+                                              {"world.track=\"" + name + ".toml\""},
+                                              dir / "long.toml");
+  try {
+    (void)load_world_config(file);
+    FAIL("no error for a track file that cannot exist");
+  } catch (const ConfigError& e) {
+    CHECK(std::string(e.what()).find(name) != std::string::npos);
+  }
+}
