@@ -92,5 +92,7 @@ if(RAMPPI_BUILD_FUSED_KERNELS AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_custom_target(ramppi_fused_kernels ALL DEPENDS ${RAMPPI_BUILD_FUSED_DIR}/stamp)
   add_dependencies(ramppi_fused_kernels ramppi_plugins)
   install(DIRECTORY ${RAMPPI_BUILD_FUSED_DIR}/ DESTINATION ${RAMPPI_INSTALL_FUSED_DIR}
-          FILES_MATCHING PATTERN "fused-*.so" PATTERN "fused-*.so.sum" PATTERN "fused-*.nofuse")
+          FILES_MATCHING PATTERN "fused-*.so" PATTERN "fused-*.so.sum" PATTERN "fused-*.nofuse"
+          PATTERN "prelude.hpp" PATTERN "prelude.hpp.gch" PATTERN "prelude.hpp.gch.sum"
+          PATTERN "tmp-*" EXCLUDE)
 endif()

@@ -8,8 +8,9 @@
 // (cpu_fused_source.cpp; the noise in the lanes where it can be), the sources deduplicated (the
 // source holds the config's structure, not its values: one library per plugin set and layout),
 // and each compiled for x86-64-v4 (AVX-512, 16 lanes) and x86-64-v3 (AVX2, 8 lanes) into
-// OUT_DIR/fused-<hash of the source>-<level>.so, sealed (loadable_library.hpp). Files of earlier
-// builds that are no longer wanted are removed.
+// OUT_DIR/fused-<hash of the source>-<level>.so, sealed (loadable_library.hpp). Then the
+// precompiled prelude of run-time compiles for this machine (build_fused_prelude: the folder
+// OUT_DIR/prelude-<key>). Files of earlier builds that are no longer wanted are removed.
 #include <fmt/format.h>
 
 #include <atomic>
@@ -200,10 +201,27 @@ int main(int argc, char** argv) {
   };
   compile_all(todo);
   compile_all(second);
-  for (const auto& e : fs::directory_iterator(out))
-    if (e.path().filename().string().rfind("fused-", 0) == 0 &&
-        !wanted.count(e.path().filename().string()))
-      fs::remove(e.path());
+  // The precompiled prelude of a run-time compile (a third-party plugin's kernels), for this
+  // machine's default compiler and CPU: not needed by the kernels above; where it cannot be
+  // built (not GCC, no g++ on PATH) a note, and run-time compiles build their own in the cache.
+  std::string prelude;
+  if (!sources.empty()) {
+    const detail::BuiltPrelude p = detail::build_fused_prelude(sources.begin()->first, out);
+    if (p.why_not.empty()) {
+      prelude = p.name;
+      std::cout << fmt::format(
+          "ramppi_fused_aot: the run-time compile's precompiled prelude {} {}\n", p.name,
+          p.up_to_date ? "is up to date" : "built");
+    } else {
+      std::cout << "ramppi_fused_aot: no precompiled prelude for run-time compiles: " << p.why_not
+                << "\n";
+    }
+  }
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("fused-", 0) == 0 && !wanted.count(n)) fs::remove(e.path());
+    if (n.rfind("prelude-", 0) == 0 && n != prelude) fs::remove_all(e.path());
+  }
   std::cout << fmt::format("ramppi_fused_aot: {} libraries compiled\n", compiled.load());
   return failed ? 1 : 0;
 }

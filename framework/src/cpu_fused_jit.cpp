@@ -160,44 +160,95 @@ bool holds_a_kernel(const fs::path& dir) {
 }
 
 struct PreludeHeader {
-  fs::path header;   // <cache>/prelude-<key>/prelude.hpp (absolute), its sealed .gch beside it
+  fs::path header;   // <folder>/prelude-<key>/prelude.hpp (absolute), its sealed .gch beside it
   size_t split = 0;  // where the source goes on after the prelude
+  bool built_in = false;  // built with ramppi (build_fused_prelude), not the cache's
 };
 
-// The precompiled prelude of a source in the cache: the folder <cache>/prelude-<key> with the
-// header, its .gch and the seal, key = hash of the prelude's text, the flags, the compiler's
-// identity and the CPU's. Built in work when missing and renamed into place as one folder: a
-// reader sees all three or none, and of two processes that build it at once the first one's
-// stays (GCC's .gch bytes differ from build to build, so the seal and the .gch must come
-// together). A valid one there is always used; a missing one is built only when the cache
-// already holds a kernel (holds_a_kernel). Empty when there is none to be had (not GCC, not
-// built, not built yet): the unit is then compiled whole.
+std::vector<fs::path> built_in_dirs();
+
+// What a compiled file is valid for besides its source: the flags, the compiler, the CPU.
+std::string cache_key_text(const CpuSettings& s, const std::string& cc_id) {
+  return std::string(fused_compile_flags()) + " " + s.extra_flags + '\n' + cc_id + '\n' +
+         cpu_identity();
+}
+
+std::string prelude_folder_name(const std::string& prelude, const std::string& key_text) {
+  return fmt::format("prelude-{:016x}", hash_bytes(prelude, hash_bytes(key_text)));
+}
+
+// Why the prelude folder's files are not the prelude's (its .gch unsealed, damaged or cut
+// short; its header another text), or "" when they are.
+std::string prelude_folder_fault(const fs::path& folder, const std::string& prelude) {
+  try {
+    check_seal(folder / "prelude.hpp.gch");
+  } catch (const LibraryFileError& e) {
+    return e.what();
+  }
+  if (read_text(folder / "prelude.hpp") != prelude)
+    return "has not its header prelude.hpp beside it";
+  return {};
+}
+
+// Compiles the prelude into mine/ (prelude.hpp, its .gch and the seal): "" or why not.
+std::string build_prelude_in(const fs::path& mine, const std::string& prelude,
+                             const std::vector<std::string>& argv, double time_limit_s) {
+  std::error_code ec;
+  fs::create_directory(mine, ec);
+  if (ec) return fmt::format("cannot create {}: {}", mine.string(), ec.message());
+  if (std::string e = write_whole(mine / "prelude.hpp", prelude); !e.empty()) return e;
+  std::vector<std::string> a = argv;
+  for (const char* x : {"-x", "c++-header", "prelude.hpp", "-o", "prelude.hpp.gch"})
+    a.emplace_back(x);
+  const ChildResult c = run_child(a, time_limit_s, 64 * 1024, mine);
+  if (!c.ok())
+    return fmt::format("{} {}: {}", argv[0], c.how_it_ended(time_limit_s),
+                       capped(c.output, c.output_bytes));
+  return seal_library(mine / "prelude.hpp.gch");
+}
+
+// The precompiled prelude of a source: first the one built with ramppi (the fused kernels'
+// folder of the build or install tree: build_fused_prelude, for the default compiler and
+// flags), then the one of the cache, the folder <cache>/prelude-<key> with the header, its
+// .gch and the seal, key = hash of the prelude's text, the flags, the compiler's identity and
+// the CPU's. Built in work when missing and renamed into place as one folder: a reader sees
+// all three or none, and of two processes that build it at once the first one's stays (GCC's
+// .gch bytes differ from build to build, so the seal and the .gch must come together). A
+// valid one there is always used; a missing one is built only when the cache already holds a
+// kernel (holds_a_kernel); with a cache that cannot be written only the built-in one is
+// looked for. Empty when there is none to be had (not GCC, not built, not built
+// yet): the unit is then compiled whole.
 PreludeHeader precompiled_prelude(const std::string& source, const fs::path& dir,
                                   const fs::path& work, const std::vector<std::string>& argv,
                                   const std::string& cc_id, const std::string& key_text,
-                                  const CpuSettings& s, std::vector<std::string>& warnings) {
+                                  const CpuSettings& s, bool cache_writable,
+                                  std::vector<std::string>& warnings) {
   const size_t split = prelude_end(source);
   if (split == 0 || !is_gcc(cc_id)) return {};
   const std::string prelude = source.substr(0, split);
-  const std::string name = fmt::format("prelude-{:016x}",
-                                       hash_bytes(prelude, hash_bytes(key_text)));
+  const std::string name = prelude_folder_name(prelude, key_text);
   std::error_code ec;
-  const fs::path abs_dir = fs::absolute(dir, ec);
   // Named in an #include "...": a folder name with a quote or backslash is not tried.
-  if (ec || abs_dir.string().find_first_of("\"\\\n") != std::string::npos) return {};
+  auto includable = [](const fs::path& p) {
+    return p.string().find_first_of("\"\\\n") == std::string::npos;
+  };
+  for (const fs::path& d : built_in_dirs()) {
+    const fs::path folder = fs::absolute(d, ec) / name;
+    if (ec || !includable(folder) || !fs::exists(folder, ec)) continue;
+    if (std::string why = prelude_folder_fault(folder, prelude); why.empty())
+      return {folder / "prelude.hpp", split, true};
+    else  // left as it is (not ours to repair): the cache's is used or built
+      warnings.push_back(fmt::format("the built-in precompiled prelude {} {} (reinstall ramppi)",
+                                     (folder / "prelude.hpp.gch").string(), why));
+  }
+  const fs::path abs_dir = fs::absolute(dir, ec);
+  if (!cache_writable || ec || !includable(abs_dir)) return {};
   const fs::path folder = abs_dir / name, hpp = folder / "prelude.hpp",
                  gch = folder / "prelude.hpp.gch";
   bool build = false;
   if (fs::exists(folder, ec)) {
-    std::string why;
-    try {
-      check_seal(gch);
-    } catch (const LibraryFileError& e) {
-      why = e.what();
-    }
-    if (why.empty() && read_text(hpp) != prelude)
-      why = fmt::format("has not its header {} beside it", hpp.filename().string());
-    if (why.empty()) return {hpp, split};
+    const std::string why = prelude_folder_fault(folder, prelude);
+    if (why.empty()) return {hpp, split, false};
     build = holds_a_kernel(abs_dir);
     // Damaged, cut short or another file in its place: discarded (and built again).
     warnings.push_back(fmt::format("the precompiled prelude {} {}: discarded{}", gch.string(), why,
@@ -208,17 +259,11 @@ PreludeHeader precompiled_prelude(const std::string& source, const fs::path& dir
   }
   if (!build) return {};
   const fs::path mine = work / "prelude";
-  fs::create_directory(mine, ec);
-  if (ec || !write_whole(mine / "prelude.hpp", prelude).empty()) return {};
-  std::vector<std::string> a = argv;
-  for (const char* x : {"-x", "c++-header", "prelude.hpp", "-o", "prelude.hpp.gch"})
-    a.emplace_back(x);
-  const ChildResult c = run_child(a, s.compile_time_limit_s, 64 * 1024, mine);
-  if (!c.ok() || !seal_library(mine / "prelude.hpp.gch").empty()) return {};
+  if (!build_prelude_in(mine, prelude, argv, s.compile_time_limit_s).empty()) return {};
   fs::rename(mine, folder, ec);
   // Refused when the folder is there (another process's, whole): that one is used.
   if (ec && !fs::exists(gch)) return {};
-  return {hpp, split};
+  return {hpp, split, false};
 }
 
 std::vector<fs::path> built_in_dirs() {
@@ -279,7 +324,11 @@ std::string describe(const FusedKernels& k) {
   switch (k.origin) {
     case FusedOrigin::built_in: return "built in";
     case FusedOrigin::cache: return "from the cache";
-    case FusedOrigin::compiled: return fmt::format("compiled in {:.0f} ms", k.compile_ms);
+    case FusedOrigin::compiled:
+      return fmt::format("compiled in {:.0f} ms{}", k.compile_ms,
+                         !k.prelude_precompiled ? ""
+                         : k.prelude_built_in   ? " (the prelude precompiled with ramppi)"
+                                                : " (the prelude precompiled in the cache)");
     case FusedOrigin::not_yet_compiled: return "to be compiled at first use";
   }
   return {};
@@ -325,8 +374,7 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
     return r;
   }
   const std::string flags = std::string(fused_compile_flags()) + " " + s.extra_flags;
-  // What a compiled file is valid for besides its source: the flags, the compiler, the CPU.
-  const std::string key_text = flags + '\n' + cc_id + '\n' + cpu_identity();
+  const std::string key_text = cache_key_text(s, cc_id);
   const unsigned long long key =
       hash_bytes(source, hash_bytes(flags, hash_bytes(cc_id, hash_bytes(cpu_identity()))));
   const fs::path dir = cache_root();
@@ -406,9 +454,8 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
   // 1. With the precompiled prelude (GCC), 2. the whole source as it is (the same kernel).
   ChildResult c;
   bool done = false;
-  const PreludeHeader pch = cached ? precompiled_prelude(source, dir, work, argv, cc_id, key_text,
-                                                         s, r.warnings)
-                                   : PreludeHeader{};
+  const PreludeHeader pch = precompiled_prelude(source, dir, work, argv, cc_id, key_text, s, cached,
+                                                r.warnings);
   if (!pch.header.empty()) {
     c = run_compiler(fmt::format("#include \"{}\"\n{}", pch.header.string(),
                                  source.substr(pch.split)),
@@ -423,16 +470,17 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
         c.output.erase(at, unit_line.size());
       done = true;
       r.kernels.prelude_precompiled = true;
+      r.kernels.prelude_built_in = pch.built_in;
     } else if (write_error.empty()) {
       // Not taken by the compiler (GCC silently reads the header's text instead when it finds
       // the .gch invalid: the prelude's text, checked above, so the same kernel): discarded,
       // built again at the next compile.
       done = c.ok();
       std::error_code e;
-      fs::remove_all(pch.header.parent_path(), e);
-      r.warnings.push_back(
-          fmt::format("the precompiled prelude {}.gch was not used by {}: discarded",
-                      pch.header.string(), s.compiler));
+      if (!pch.built_in) fs::remove_all(pch.header.parent_path(), e);
+      r.warnings.push_back(fmt::format("the precompiled prelude {}.gch was not used by {}: {}",
+                                       pch.header.string(), s.compiler,
+                                       pch.built_in ? "reinstall ramppi" : "discarded"));
     }
   }
   if (!done) c = run_compiler(source, false);
@@ -476,6 +524,46 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
   }
   if (std::string e = load(lib, true, r.kernels); !e.empty()) r.error = e;
   return r;
+}
+
+BuiltPrelude build_fused_prelude(const std::string& source, const fs::path& dir) {
+  BuiltPrelude out;
+  const CpuSettings s;  // the compiler and flags a config gets when it names none
+  std::string why;
+  const std::string cc_id = compiler_identity(s, &why);
+  if (cc_id.empty()) {
+    out.why_not = why;
+    return out;
+  }
+  if (!is_gcc(cc_id)) {
+    out.why_not = fmt::format("'{}' is not GCC ({}): only GCC's precompiled headers are used",
+                              s.compiler, cc_id);
+    return out;
+  }
+  const size_t split = prelude_end(source);
+  if (split == 0) {
+    out.why_not = "the source has no prelude (no plugin code after the headers)";
+    return out;
+  }
+  const std::string prelude = source.substr(0, split);
+  out.name = prelude_folder_name(prelude, cache_key_text(s, cc_id));
+  const fs::path folder = dir / out.name, mine = dir / ("tmp-" + out.name);
+  std::error_code ec;
+  if (fs::exists(folder, ec) && prelude_folder_fault(folder, prelude).empty()) {
+    out.up_to_date = true;
+    return out;
+  }
+  fs::remove_all(folder, ec);
+  fs::remove_all(mine, ec);
+  std::vector<std::string> argv = {s.compiler};
+  for (auto& w : split_words(std::string(fused_compile_flags()) + " " + s.extra_flags))
+    argv.push_back(std::move(w));
+  out.why_not = build_prelude_in(mine, prelude, argv, s.compile_time_limit_s);
+  if (out.why_not.empty()) fs::rename(mine, folder, ec);
+  if (out.why_not.empty() && ec)
+    out.why_not = fmt::format("cannot move it to {}: {}", folder.string(), ec.message());
+  fs::remove_all(mine, ec);
+  return out;
 }
 
 }  // namespace ramppi::detail

@@ -14,12 +14,15 @@
 //      and CPU's identity) and the rest compiled against it: the same kernel, in about 0.6x
 //      the CPU time. Built only when the cache already holds a kernel (from the second
 //      compile in a cache on): the first compile in an empty cache is the source whole, as
-//      the prelude's build would make it slower. A compiler without it, a prelude that cannot
+//      the prelude's build would make it slower. Before the cache's, the one built with
+//      ramppi is looked for beside the built-in kernels (build_fused_prelude): with it the
+//      first compile in an empty (or read-only) cache uses it too. A compiler without it, a prelude that cannot
 //      be built or is not taken: the source whole. A cache folder that cannot be written: compiled in a temporary
 //      folder, not kept.
 // Every library is checked before dlopen (loadable_library.hpp: complete ELF, sealed size and
 // hash): a damaged or foreign cache entry is discarded and rebuilt, with a warning.
 #pragma once
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,7 +43,8 @@ struct FusedKernels {
   std::string file;               // the library
   FusedOrigin origin = FusedOrigin::compiled;
   double compile_ms = 0;
-  bool prelude_precompiled = false;  // compiled with the cache's precompiled prelude (GCC)
+  bool prelude_precompiled = false;  // compiled with a precompiled prelude (GCC)
+  bool prelude_built_in = false;     // ... the one built with ramppi (build_fused_prelude)
 };
 
 struct FusedCompileResult {
@@ -64,6 +68,19 @@ std::string built_in_kernel_name(const std::string& source, const std::string& l
 std::vector<std::string> cpu_levels();
 // The flags a built-in kernel is compiled with for a level (beside -march=<level>).
 const char* built_in_compile_flags();
+
+// ramppi's build (ramppi_fused_aot): the precompiled prelude of a run-time compile with the
+// default compiler and flags (controller.cpu.compiler, no extra_flags), for this machine's
+// compiler and CPU, into dir/<name> (prelude-<key>: prelude.hpp, its .gch and the seal), where
+// a run-time compile finds it beside the built-in kernels and includes it from the first
+// compile on, also in an empty or read-only cache. A compiler upgraded since, another CPU or
+// other flags: another key, not found, the cache's prelude as before.
+struct BuiltPrelude {
+  std::string name;  // the folder's name in dir
+  bool up_to_date = false;
+  std::string why_not;  // "" when built or up to date
+};
+BuiltPrelude build_fused_prelude(const std::string& source, const std::filesystem::path& dir);
 
 // "built in", "from the cache", "compiled in 3612 ms", "to be compiled at first use"
 std::string describe(const FusedKernels& k);

@@ -55,6 +55,26 @@ std::string plain_compiler(const fs::path& d) {
   return f.string();
 }
 
+// The cases below test the cache's own prelude, so they compile with a g++ that ramppi's build
+// did not precompile a prelude for: `g++` on PATH in front of the real one, a GCC of another
+// version line (another key), so that the prelude built with ramppi (build_fused_prelude,
+// tested at the end) is not found. For a scope, the children of forks included.
+struct CacheOnlyGcc {
+  ScopedEnv path;
+  explicit CacheOnlyGcc(const fs::path& d) : path("PATH", install(d) + ":" + std::getenv("PATH")) {}
+  static std::string install(const fs::path& d) {
+    const fs::path f = d / "gcc-bin" / "g++";
+    fs::create_directories(f.parent_path());
+    std::ofstream(f) << "#!/bin/sh\n"
+                        "if [ \"$1\" = --version ]; then echo 'g++ (ramppi test, cache prelude "
+                        "only) 0'; exit 0; fi\n"
+                        "exec /usr/bin/g++ \"$@\"\n";
+    fs::permissions(f, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                           fs::perms::others_read | fs::perms::others_exec);
+    return f.parent_path().string();
+  }
+};
+
 std::vector<fs::path> files_named(const fs::path& d, const std::string& prefix,
                                   const std::string& suffix) {
   std::vector<fs::path> out;
@@ -110,6 +130,7 @@ fs::path compile_other_kernel(int which, const std::string& extra = "") {
 
 TEST_CASE("an empty cache's first compile is the source whole; the second builds the prelude") {
   const fs::path d = scratch("first");
+  const CacheOnlyGcc own_gcc(d);
   const fs::path cache_dir = d / "cache";
   ScopedEnv cache("RAMPPI_CACHE_DIR", cache_dir.string());
   const auto config = test_config(0);
@@ -147,6 +168,7 @@ TEST_CASE("an empty cache's first compile is the source whole; the second builds
 
 TEST_CASE("a run-time compile with the precompiled prelude gives the bits of the whole source") {
   const fs::path d = scratch("bits");
+  const CacheOnlyGcc own_gcc(d);
   ScopedEnv cache("RAMPPI_CACHE_DIR", (d / "cache").string());
   const std::string plain = plain_compiler(d);
   compile_other_kernel(10);   // whole, and the cache holds a kernel
@@ -181,6 +203,7 @@ TEST_CASE("a run-time compile with the precompiled prelude gives the bits of the
 
 TEST_CASE("a damaged, foreign or unsealed precompiled prelude is built again, not used") {
   const fs::path d = scratch("damaged");
+  const CacheOnlyGcc own_gcc(d);
   const fs::path cache_dir = d / "cache";
   ScopedEnv cache("RAMPPI_CACHE_DIR", cache_dir.string());
   const auto config = test_config(0);
@@ -273,6 +296,7 @@ TEST_CASE(
     "a cache folder that cannot be written: compiled without the prelude, run, not kept "
     "(as another user when root)") {
   const fs::path d = scratch("readonly");
+  const CacheOnlyGcc own_gcc(d);
   fs::permissions(d, fs::perms::all);
   const fs::path cache_dir = d / "cache", out = d / "out";
   fs::create_directories(cache_dir);
@@ -332,6 +356,7 @@ TEST_CASE(
 
 TEST_CASE("a plugin that does not compile: the same message with the precompiled prelude") {
   const fs::path d = scratch("error");
+  const CacheOnlyGcc own_gcc(d);
   ScopedEnv cache("RAMPPI_CACHE_DIR", (d / "cache").string());
   const std::string src = source_of(test_config(0)) +
                           "#line 7 \"plugin broken (ramppi_broken.so)\"\n"
@@ -375,6 +400,7 @@ TEST_CASE("clang: the source compiled whole, no precompiled prelude, the same bi
     return;
   }
   const fs::path d = scratch("clang");
+  const CacheOnlyGcc own_gcc(d);
   ScopedEnv cache("RAMPPI_CACHE_DIR", (d / "cache").string());
   const auto config = test_config(0);
   ramppi::CpuSettings s;
@@ -398,6 +424,7 @@ TEST_CASE("clang: the source compiled whole, no precompiled prelude, the same bi
 
 TEST_CASE("processes that build the prelude at once: each gets a whole one, one stays") {
   const fs::path d = scratch("concurrent");
+  const CacheOnlyGcc own_gcc(d);
   const fs::path cache_dir = d / "cache";
   ScopedEnv cache("RAMPPI_CACHE_DIR", cache_dir.string());
   // Three configs of different sources, compiled at once into a cache that holds one other
@@ -439,5 +466,116 @@ TEST_CASE("processes that build the prelude at once: each gets a whole one, one 
   CHECK(r.error.empty());
   CHECK(r.warnings.empty());
   CHECK(r.kernels.prelude_precompiled);
+  fs::remove_all(d);
+}
+
+// The prelude built with ramppi (build_fused_prelude, run by ramppi_fused_aot at build time).
+TEST_CASE("build_fused_prelude: built once, up to date after, a damaged one built again") {
+  const fs::path d = scratch("aot");
+  const std::string src = source_of(test_config(0));
+  auto p = ramppi::detail::build_fused_prelude(src, d);
+  CAPTURE(p.why_not);
+  REQUIRE(p.why_not.empty());
+  CHECK(!p.up_to_date);
+  CHECK(p.name.rfind("prelude-", 0) == 0);
+  const fs::path gch = d / p.name / "prelude.hpp.gch";
+  CHECK_NOTHROW(ramppi::detail::check_seal(gch));
+  // The header is the source's text up to the first plugin's code.
+  std::ifstream in(d / p.name / "prelude.hpp");
+  const std::string hpp((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(!hpp.empty());
+  CHECK(src.compare(0, hpp.size(), hpp) == 0);
+  const std::string next = "#line 1 \"plugin ";
+  CHECK(src.compare(hpp.size(), next.size(), next) == 0);
+  // The same source (or another config's: the prelude is every config's) again: up to date.
+  const auto again = ramppi::detail::build_fused_prelude(source_of(test_config(8)), d);
+  CHECK(again.why_not.empty());
+  CHECK(again.up_to_date);
+  CHECK(again.name == p.name);
+  fs::resize_file(gch, fs::file_size(gch) / 2);
+  const auto rebuilt = ramppi::detail::build_fused_prelude(src, d);
+  CHECK(rebuilt.why_not.empty());
+  CHECK(!rebuilt.up_to_date);
+  CHECK_NOTHROW(ramppi::detail::check_seal(gch));
+  CHECK(files_named(d, "tmp-", "").empty());
+  fs::remove_all(d);
+}
+
+TEST_CASE(
+    "the build's prelude: the first compile in an empty or read-only cache includes it, the "
+    "bits of the whole source") {
+  const fs::path built = fs::path(RAMPPI_BINARY_DIR) / "fused-kernels";
+  if (!fs::exists(built / "stamp")) {
+    MESSAGE("this build compiled no built-in kernels (RAMPPI_BUILD_FUSED_KERNELS off): not tested");
+    return;
+  }
+  // The build ran ramppi_fused_aot with g++ on PATH (tools/install_deps.sh installs it).
+  REQUIRE(files_named(built, "prelude-", "").size() == 1);
+  const fs::path d = scratch("built");
+  fs::permissions(d, fs::perms::all);
+  const fs::path cache_dir = d / "cache", out = d / "out";
+  fs::create_directories(out);
+  fs::permissions(out, fs::perms::all);
+  const auto config = test_config(0);
+  const std::string src = source_of(config);
+  std::vector<float> whole;
+  {
+    auto plain = config;
+    plain.settings.cpu.compiler = plain_compiler(d);
+    ScopedEnv cache("RAMPPI_CACHE_DIR", (d / "whole").string());
+    whole = results_of(plain, "kernels compiled in");
+  }
+  {
+    ScopedEnv cache("RAMPPI_CACHE_DIR", cache_dir.string());
+    ramppi::CpuSettings s;
+    auto r = ramppi::detail::find_fused_kernels(src, s);
+    CAPTURE(r.error);
+    REQUIRE(r.error.empty());
+    CHECK(r.warnings.empty());
+    CHECK(r.kernels.origin == FusedOrigin::compiled);
+    CHECK(r.kernels.prelude_precompiled);
+    CHECK(r.kernels.prelude_built_in);
+    CHECK(files_named(cache_dir, "prelude-", "").empty());  // none of the cache's built
+    r = {};
+    CHECK(same_bits(results_of(config, "kernels from the cache"), whole));
+  }
+  // A cache folder that cannot be written (a read-only home): compiled in a temporary folder,
+  // with the build's prelude still; as nobody when root.
+  const fs::path ro = d / "readonly";
+  fs::create_directories(ro);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                          fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(10);
+    setenv("RAMPPI_CACHE_DIR", ro.c_str(), 1);
+    ramppi::CpuSettings s;
+    auto r = ramppi::detail::find_fused_kernels(src, s);
+    if (!r.error.empty() || r.warnings.size() != 1 || !r.kernels.prelude_built_in) {
+      std::fprintf(stderr, "error: %s\nwarnings: %zu %s\nbuilt-in prelude: %d\n", r.error.c_str(),
+                   r.warnings.size(), r.warnings.empty() ? "" : r.warnings[0].c_str(),
+                   int(r.kernels.prelude_built_in));
+      _exit(11);
+    }
+    r = {};
+    ramppi::Controller ctl(config);
+    const std::vector<float> v = results(ctl);
+    std::ofstream(out / "results.bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.data()),
+               static_cast<std::streamsize>(v.size() * sizeof(float)));
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  std::vector<float> got(whole.size());
+  std::ifstream in(out / "results.bin", std::ios::binary);
+  in.read(reinterpret_cast<char*>(got.data()),
+          static_cast<std::streamsize>(got.size() * sizeof(float)));
+  CHECK(in.gcount() == static_cast<std::streamsize>(got.size() * sizeof(float)));
+  CHECK(same_bits(got, whole));
+  CHECK(fs::is_empty(ro));
   fs::remove_all(d);
 }
