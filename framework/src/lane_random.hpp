@@ -91,19 +91,35 @@ inline void lane_step_normals(unsigned k0, unsigned k1, unsigned iteration, Lane
   }
 }
 
-// philox.hpp's RngStream for 8 streams that differ in their rollout (or sample) index, for
-// noise plugins compiled in lanes: every lane draws the same number of words (a plugin whose
-// draws depend on the values, e.g. a rejection loop, does not compile in lanes and is called
-// per batch instead).
+// Whether any lane's condition holds.
+inline bool any_lane(LaneM m) {
+  int r = 0;
+  for (int l = 0; l < kLanes; ++l) r |= m.v[l];
+  return r != 0;
+}
+inline LaneM all_lanes() { return {LaneVi{} - 1}; }
+
+// philox.hpp's RngStream for kLanes streams that differ in their rollout (or sample) index,
+// for noise plugins compiled in lanes. While every lane has drawn the same words (the usual
+// case: Gaussian, uniform, impulse draws) the position in the stream is one for all lanes.
+// A draw for some lanes only (the masked uniform(m) and normal(m): a rejection loop, whose
+// lanes accept after different numbers of tries) moves the stream into per-lane positions:
+// from then on each lane's block counter, word position and Box-Muller spare are its own, so
+// that lane i draws exactly the words the scalar RngStream of its rollout draws.
 struct RngStream {
   unsigned k0, k1;
   unsigned c0;  // step << 8 | block
   LaneVu c1, c2;
   unsigned c3;
-  LaneVu buf[4];
+  LaneVu buf[4] = {};
   int pos = 4;
   int has_spare = 0;
   LaneF spare;
+  // Per lane, once `diverged`: the block counter (c0), the word position, the spare's presence.
+  bool diverged = false;
+  LaneVu c0v;
+  LaneVi posv;
+  LaneM sparev;
 
   RngStream(unsigned long long seed, unsigned purpose, unsigned iteration, LaneVu sample,
             LaneVu rollout, unsigned step)
@@ -112,6 +128,7 @@ struct RngStream {
   }
 
   LaneVu next_u32() {
+    if (diverged) return next_u32(all_lanes());
     if (pos == 4) {
       buf[0] = LaneVu{} + c0;
       buf[1] = c1;
@@ -123,8 +140,30 @@ struct RngStream {
     }
     return buf[pos++];
   }
+  // The next word of the lanes in m (the others' positions stay; their value is unspecified).
+  LaneVu next_u32(LaneM m) {
+    if (!diverged) {
+      c0v = LaneVu{} + c0;
+      posv = LaneVi{} + pos;
+      sparev = {LaneVi{} - has_spare};
+      diverged = true;
+    }
+    const LaneVi refill = m.v & (posv == 4);
+    if (any_lane({refill})) {
+      LaneVu b[4] = {c0v, c1, c2, LaneVu{} + c3};
+      lane_philox(b, k0, k1);
+      for (int j = 0; j < 4; ++j) buf[j] = refill ? b[j] : buf[j];
+      c0v += reinterpret_cast<LaneVu>(refill & 1);
+      posv = refill ? LaneVi{} : posv;
+    }
+    const LaneVu w = posv == 0 ? buf[0] : (posv == 1 ? buf[1] : (posv == 2 ? buf[2] : buf[3]));
+    posv += m.v & 1;
+    return w;
+  }
   LaneF uniform() { return lane_uniform(next_u32()); }
+  LaneF uniform(LaneM m) { return lane_uniform(next_u32(m)); }
   LaneF normal() {
+    if (diverged) return normal(all_lanes());
     if (has_spare) {
       has_spare = 0;
       return spare;
@@ -135,6 +174,21 @@ struct RngStream {
     lane_box_muller(w1, w2, &first, &spare);
     has_spare = 1;
     return first;
+  }
+  LaneF normal(LaneM m) {
+    if (!diverged) next_u32(LaneM{LaneVi{}});  // into per-lane positions, drawing nothing
+    const LaneM from_spare = m && sparev, fresh = m && !sparev;
+    const LaneF kept = spare;
+    LaneF first = kept;
+    if (any_lane(fresh)) {
+      const LaneVu w1 = next_u32(fresh);
+      const LaneVu w2 = next_u32(fresh);
+      LaneF second;
+      lane_box_muller(w1, w2, &first, &second);
+      spare = choose(fresh, second, spare);
+    }
+    sparev = choose(m, fresh, sparev);
+    return choose(from_spare, kept, first);
   }
 };
 
@@ -167,6 +221,55 @@ inline void scatter_components(const LaneF* v, LaneF scale, const float* compone
     const int i = n_components > 0 ? static_cast<int>(components[c]) : c;
     if (i < dim) w[i] = scale * v[c];
   }
+}
+
+// distributions.hpp's Gamma and Student-t draws in lanes: the same draws and operations per
+// lane, the rejection loop as masks (a lane that accepts draws nothing more; the loop ends when
+// every lane has accepted or after 16 tries), on the stream's per-lane positions.
+struct LogGammaTerms {
+  LaneF core;
+  LaneF boost;
+};
+inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape) {
+  LogGammaTerms r;
+  r.boost = 0.f;
+  const LaneM small = shape < 1.f;
+  if (any_lane(small)) {
+    const LaneF u = rng.uniform(small);
+    r.boost = choose(small, logf(u) / shape, LaneF(0.f));
+    shape = choose(small, shape + 1.f, shape);
+  }
+  const LaneF d = shape - 1.f / 3.f;
+  const LaneF c = 1.f / sqrtf(9.f * d);
+  r.core = logf(d);
+  LaneM active = all_lanes();
+  for (int tries = 0; tries < 16 && any_lane(active); ++tries) {
+    const LaneF x = rng.normal(active);
+    const LaneF t = 1.f + c * x;
+    const LaneM drawn = active && !(t <= 0.f);
+    const LaneF v = t * t * t;
+    const LaneF u = rng.uniform(drawn);
+    const LaneM accept = drawn && (u < 1.f - 0.0331f * x * x * x * x ||
+                                   logf(u) < 0.5f * x * x + d * (1.f - v + logf(v)));
+    r.core = choose(accept, logf(d * v), r.core);
+    active = active && !accept;
+  }
+  return r;
+}
+inline LaneF log_gamma_draw(RngStream& rng, LaneF shape) {
+  const LogGammaTerms g = log_gamma_terms(rng, shape);
+  return g.core + g.boost;
+}
+inline LaneF student_t_factor(float nu, LaneF log_chi2) {
+  return expf(fminf(0.5f * (LaneF(::logf(nu)) - log_chi2), LaneF(80.f)));
+}
+inline LaneF student_t_factor(LaneF nu, LaneF log_chi2) {
+  return expf(fminf(0.5f * (logf(nu) - log_chi2), LaneF(80.f)));
+}
+inline LaneF student_t_draw(RngStream& rng, float nu) {
+  const LaneF z = rng.normal();
+  const LaneF log_chi2 = 0.69314718f + log_gamma_draw(rng, LaneF(0.5f * nu));
+  return z * student_t_factor(nu, log_chi2);
 }
 
 }  // namespace ramppi

@@ -71,9 +71,10 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     const std::string info = one.backend().info();
     CAPTURE(info);
     REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
-    // The noise in the lanes too, except where a plugin's draws depend on their values (the
-    // rejection loop of the Student-t's Gamma, also in the mixture): those are called per batch.
-    const bool noise_in_lanes = name != "student_t" && name.rfind("mixture", 0) != 0;
+    // The noise in the lanes too (the Student-t's Gamma rejection loop as masks on per-lane
+    // stream positions), except the mixture, whose component is chosen by an `if` on a drawn
+    // value: it is called per batch.
+    const bool noise_in_lanes = name.rfind("mixture", 0) != 0;
     CHECK((info.find("called per batch") == std::string::npos) == noise_in_lanes);
     std::vector<float> x(ref.state_dim(), 0.f);
     if (ref.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};  // on the paper's track
@@ -100,6 +101,42 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     CHECK(far_s <= 0.01);
     CHECK(far_r <= 0.01);
     for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
+  }
+}
+
+TEST_CASE("fused: Student-t noise in the lanes draws each rollout's own words (nu 0.5 to 30)") {
+  // The Gamma draw's rejection loop takes a different number of tries per rollout, so after it
+  // the lanes' streams are at different positions; a lane that drew another lane's words (or
+  // the words of its last try again) would give a disturbance of another distribution and rho
+  // far from the scalar path's. nu < 2 also takes the boost's uniform first (log_gamma_terms).
+  const auto configs = ramppi::test::cuda_configs();
+  std::string base;
+  for (const auto& [name, text] : configs)
+    if (name == "student_t") base = text;
+  REQUIRE(!base.empty());
+  const std::string key = "nu = 5.0";
+  REQUIRE(base.find(key) != std::string::npos);
+  for (const char* nu : {"0.5", "1.5", "3.0", "30.0"}) {
+    CAPTURE(nu);
+    std::string text = base;
+    text.replace(text.find(key), key.size(), std::string("nu = ") + nu);
+    ramppi::Controller ref(make(text, "student_t", ramppi::CpuKernels::scalar, 1));
+    ramppi::Controller one(make(text, "student_t", ramppi::CpuKernels::fused, 1));
+    const std::string info = one.backend().info();
+    CAPTURE(info);
+    REQUIRE(info.find("lane kernels") != std::string::npos);
+    REQUIRE(info.find("called per batch") == std::string::npos);
+    std::vector<float> x(ref.state_dim(), 0.f);
+    for (int it = 0; it < 2; ++it) {
+      const std::vector<float> u_ref = ref.compute(x), u1 = one.compute(x);
+      const auto [far_s, worst_s] = spread(one.diagnostics().cost, ref.diagnostics().cost);
+      const auto [far_r, worst_r] = spread(one.diagnostics().risk, ref.diagnostics().risk);
+      MESSAGE("nu " << std::string(nu) << ": S beyond 1e-5 " << far_s << " (max rel " << worst_s
+                    << "), rho beyond 1e-5 " << far_r << " (max rel " << worst_r << ")");
+      CHECK(far_s <= 0.01);
+      CHECK(far_r <= 0.01);
+      for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
+    }
   }
 }
 
