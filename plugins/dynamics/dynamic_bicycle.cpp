@@ -47,9 +47,9 @@ struct DynamicBicycle {
     // sin(C t) as sin_pi((C / pi) t): no range reduction (hd.hpp)
     return p.tyre_d * ramppi::sin_pi(p.tyre_c * ramppi::kInvPi * atanf(p.tyre_b * a));
   }
-  // sd, cd: sin and cos of the steering angle u[1], constant over a step (computed once per
-  // step, not once per derivative evaluation).
-  RAMPPI_HD static void deriv(const Params& p, float tau, float sd, float cd, const float* s,
+  // cd, tan_d: cos and the guarded tan of the steering angle u[1], constant over a step
+  // (computed once per step in step(), not once per derivative evaluation).
+  RAMPPI_HD static void deriv(const Params& p, float tau, float tan_d, float cd, const float* s,
                               const float* u, float* d) {
     const float psi = s[2], vx = s[3], vy = s[4], om = s[5], delta = u[1];
     float cp, sp;
@@ -66,16 +66,15 @@ struct DynamicBicycle {
     const float ar = atanf((om * p.lr - vy) / vx);
     const float ffy = p.front_force_factor * tyre(p, af) * p.m * p.g * p.lr / len;
     const float fry = p.rear_force_factor * tyre(p, ar) * p.m * p.g * p.lf / len;
-    const float c = ramppi::choose(cd >= 0.f, fmaxf(cd, 1e-2f), fminf(cd, -1e-2f));  // tan finite
-    const float om_kin = vx * (sd / c) / len;
+    const float om_kin = vx * tan_d / len;
     d[4] = ramppi::choose(tyre_model, (fry + ffy * cd) / p.m - vx * om, (om_kin * p.lr - vy) / tau);
     d[5] = ramppi::choose(tyre_model, (ffy * p.lf * cd - fry * p.lr) / p.iz, (om_kin - om) / tau);
   }
   struct Deriv {
     const Params& p;
-    float tau, sd, cd;
+    float tau, tan_d, cd;
     RAMPPI_HD void operator()(const float* s, const float* u, float* d) const {
-      DynamicBicycle::deriv(p, tau, sd, cd, s, u, d);
+      DynamicBicycle::deriv(p, tau, tan_d, cd, s, u, d);
     }
   };
   RAMPPI_HD static void step(const Params& p, const float* x, const float* u, float dt,
@@ -83,7 +82,8 @@ struct DynamicBicycle {
     const int n = p.substeps < 1 ? 1 : p.substeps;
     float sd, cd;
     ramppi::sincos_pi(u[1] * ramppi::kInvPi, &sd, &cd);
-    const Deriv f{p, fmaxf(p.kinematic_tau, dt / n), sd, cd};
+    const float c = ramppi::choose(cd >= 0.f, fmaxf(cd, 1e-2f), fminf(cd, -1e-2f));  // tan finite
+    const Deriv f{p, fmaxf(p.kinematic_tau, dt / n), sd / c, cd};
     ramppi::integrate<6>(p.integrator, n, dt, x, u, xn, f);
   }
 };
