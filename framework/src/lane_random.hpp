@@ -98,6 +98,12 @@ inline bool any_lane(LaneM m) {
   return r != 0;
 }
 inline LaneM all_lanes() { return {LaneVi{} - 1}; }
+// Whether every lane's condition holds.
+inline bool every_lane(LaneM m) {
+  int r = -1;
+  for (int l = 0; l < kLanes; ++l) r &= m.v[l];
+  return r == -1;
+}
 
 // philox.hpp's RngStream for kLanes streams that differ in their rollout (or sample) index,
 // for noise plugins compiled in lanes. While every lane has drawn the same words (the usual
@@ -142,6 +148,7 @@ struct RngStream {
   }
   // The next word of the lanes in m (the others' positions stay; their value is unspecified).
   LaneVu next_u32(LaneM m) {
+    if (!diverged && every_lane(m)) return next_u32();  // the lanes still agree
     if (!diverged) {
       c0v = LaneVu{} + c0;
       posv = LaneVi{} + pos;
@@ -176,7 +183,8 @@ struct RngStream {
     return first;
   }
   LaneF normal(LaneM m) {
-    if (!diverged) next_u32(LaneM{LaneVi{}});  // into per-lane positions, drawing nothing
+    if (!diverged && every_lane(m)) return normal();  // the lanes still agree
+    if (!diverged) next_u32(LaneM{LaneVi{}});         // into per-lane positions, drawing nothing
     const LaneM from_spare = m && sparev, fresh = m && !sparev;
     const LaneF kept = spare;
     LaneF first = kept;
