@@ -114,6 +114,41 @@ std::vector<float> results_of(ramppi::ControllerConfig c, const std::string& exp
   return results(ctl);
 }
 
+// A folder every user may read and enter, and none but root write.
+void make_read_only(const fs::path& dir) {
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                           fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+}
+
+// Runs `child` in a forked process that first drops to nobody when root (root writes to any
+// folder, so a read-only one is read-only only to another user). `child` returns an exit status
+// (0 when its checks held, else it says why on stderr) and fills the results it computed, which
+// come back through out/results.bin (out writable by all); n of them are expected.
+std::vector<float> results_as_nobody(const fs::path& out, size_t n,
+                                     const std::function<int(std::vector<float>&)>& child) {
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(10);
+    std::vector<float> v;
+    if (const int code = child(v); code != 0) _exit(code);
+    std::ofstream(out / "results.bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.data()),
+               static_cast<std::streamsize>(v.size() * sizeof(float)));
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  std::vector<float> got(n);
+  std::ifstream in(out / "results.bin", std::ios::binary);
+  in.read(reinterpret_cast<char*>(got.data()),
+          static_cast<std::streamsize>(got.size() * sizeof(float)));
+  CHECK(in.gcount() == static_cast<std::streamsize>(got.size() * sizeof(float)));
+  return got;
+}
+
 // Compiles config `which`'s kernel (its source with `extra` after it) with g++ into the cache
 // (whole when the cache is empty): from then on the cache holds a kernel, and a compile builds
 // the prelude when it is missing.
@@ -302,9 +337,7 @@ TEST_CASE(
   fs::create_directories(cache_dir);
   fs::create_directories(out);
   fs::permissions(out, fs::perms::all);
-  fs::permissions(cache_dir, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
-                                 fs::perms::group_exec | fs::perms::others_read |
-                                 fs::perms::others_exec);
+  make_read_only(cache_dir);
   const auto config = test_config(0);
   // The same kernel from a writable cache, here.
   std::vector<float> expected;
@@ -312,43 +345,28 @@ TEST_CASE(
     ScopedEnv cache("RAMPPI_CACHE_DIR", (d / "writable").string());
     expected = results_of(config, "kernels compiled in");
   }
-  // Root writes to any folder: checked in a child that drops to nobody first.
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(10);
-    setenv("RAMPPI_CACHE_DIR", cache_dir.c_str(), 1);
-    ramppi::CpuSettings s;
-    auto r = ramppi::detail::find_fused_kernels(source_of(config), s);
-    if (!r.error.empty() || r.warnings.size() != 1 ||
-        r.warnings[0].find("cannot be written") == std::string::npos ||
-        r.kernels.prelude_precompiled) {
-      std::fprintf(stderr, "error: %s\nwarnings: %zu %s\n", r.error.c_str(), r.warnings.size(),
-                   r.warnings.empty() ? "" : r.warnings[0].c_str());
-      _exit(11);
-    }
-    r = {};
-    ramppi::Controller ctl(config);
-    const std::string info = ctl.backend().info();
-    if (info.find("kernels compiled in") == std::string::npos) {
-      std::fprintf(stderr, "info: %s\n", info.c_str());
-      _exit(12);
-    }
-    const std::vector<float> v = results(ctl);
-    std::ofstream(out / "results.bin", std::ios::binary)
-        .write(reinterpret_cast<const char*>(v.data()),
-               static_cast<std::streamsize>(v.size() * sizeof(float)));
-    _exit(0);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 0);
-  std::vector<float> got(expected.size());
-  std::ifstream in(out / "results.bin", std::ios::binary);
-  in.read(reinterpret_cast<char*>(got.data()),
-          static_cast<std::streamsize>(got.size() * sizeof(float)));
-  CHECK(in.gcount() == static_cast<std::streamsize>(got.size() * sizeof(float)));
+  const std::vector<float> got =
+      results_as_nobody(out, expected.size(), [&](std::vector<float>& v) {
+        setenv("RAMPPI_CACHE_DIR", cache_dir.c_str(), 1);
+        ramppi::CpuSettings s;
+        auto r = ramppi::detail::find_fused_kernels(source_of(config), s);
+        if (!r.error.empty() || r.warnings.size() != 1 ||
+            r.warnings[0].find("cannot be written") == std::string::npos ||
+            r.kernels.prelude_precompiled) {
+          std::fprintf(stderr, "error: %s\nwarnings: %zu %s\n", r.error.c_str(), r.warnings.size(),
+                       r.warnings.empty() ? "" : r.warnings[0].c_str());
+          return 11;
+        }
+        r = {};
+        ramppi::Controller ctl(config);
+        const std::string info = ctl.backend().info();
+        if (info.find("kernels compiled in") == std::string::npos) {
+          std::fprintf(stderr, "info: %s\n", info.c_str());
+          return 12;
+        }
+        v = results(ctl);
+        return 0;
+      });
   CHECK(same_bits(got, expected));
   CHECK(fs::is_empty(cache_dir));
   fs::remove_all(d);
@@ -543,12 +561,8 @@ TEST_CASE(
   // with the build's prelude still; as nobody when root.
   const fs::path ro = d / "readonly";
   fs::create_directories(ro);
-  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
-                          fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(10);
+  make_read_only(ro);
+  const std::vector<float> got = results_as_nobody(out, whole.size(), [&](std::vector<float>& v) {
     setenv("RAMPPI_CACHE_DIR", ro.c_str(), 1);
     ramppi::CpuSettings s;
     auto r = ramppi::detail::find_fused_kernels(src, s);
@@ -556,25 +570,13 @@ TEST_CASE(
       std::fprintf(stderr, "error: %s\nwarnings: %zu %s\nbuilt-in prelude: %d\n", r.error.c_str(),
                    r.warnings.size(), r.warnings.empty() ? "" : r.warnings[0].c_str(),
                    int(r.kernels.prelude_built_in));
-      _exit(11);
+      return 11;
     }
     r = {};
     ramppi::Controller ctl(config);
-    const std::vector<float> v = results(ctl);
-    std::ofstream(out / "results.bin", std::ios::binary)
-        .write(reinterpret_cast<const char*>(v.data()),
-               static_cast<std::streamsize>(v.size() * sizeof(float)));
-    _exit(0);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 0);
-  std::vector<float> got(whole.size());
-  std::ifstream in(out / "results.bin", std::ios::binary);
-  in.read(reinterpret_cast<char*>(got.data()),
-          static_cast<std::streamsize>(got.size() * sizeof(float)));
-  CHECK(in.gcount() == static_cast<std::streamsize>(got.size() * sizeof(float)));
+    v = results(ctl);
+    return 0;
+  });
   CHECK(same_bits(got, whole));
   CHECK(fs::is_empty(ro));
   fs::remove_all(d);
