@@ -167,10 +167,23 @@ struct PreludeHeader {
 
 std::vector<fs::path> built_in_dirs();
 
+// The run-time compile's flags: fused_compile_flags() and controller.cpu.extra_flags.
+std::string run_time_flags(const CpuSettings& s) {
+  return std::string(fused_compile_flags()) + " " + s.extra_flags;
+}
+
+// The compiler and its flags as the run-time compile runs them; a path (not a name on PATH)
+// made absolute, as the compiler runs in a work folder.
+std::vector<std::string> compiler_argv(const CpuSettings& s) {
+  std::vector<std::string> argv = {
+      s.compiler.find('/') == std::string::npos ? s.compiler : fs::absolute(s.compiler).string()};
+  for (auto& w : split_words(run_time_flags(s))) argv.push_back(std::move(w));
+  return argv;
+}
+
 // What a compiled file is valid for besides its source: the flags, the compiler, the CPU.
 std::string cache_key_text(const CpuSettings& s, const std::string& cc_id) {
-  return std::string(fused_compile_flags()) + " " + s.extra_flags + '\n' + cc_id + '\n' +
-         cpu_identity();
+  return run_time_flags(s) + '\n' + cc_id + '\n' + cpu_identity();
 }
 
 std::string prelude_folder_name(const std::string& prelude, const std::string& key_text) {
@@ -373,7 +386,7 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
     r.error = why;
     return r;
   }
-  const std::string flags = std::string(fused_compile_flags()) + " " + s.extra_flags;
+  const std::string flags = run_time_flags(s);
   const std::string key_text = cache_key_text(s, cc_id);
   const unsigned long long key =
       hash_bytes(source, hash_bytes(flags, hash_bytes(cc_id, hash_bytes(cpu_identity()))));
@@ -437,10 +450,7 @@ FusedCompileResult find_fused_kernels(const std::string& source, const CpuSettin
     }
   } cleanup{work};
   const std::string src_name = stem + ".cpp", lib_name = stem + ".so";
-  // A path (not a name on PATH) made absolute: the compiler runs in the work folder.
-  std::vector<std::string> argv = {
-      s.compiler.find('/') == std::string::npos ? s.compiler : fs::absolute(s.compiler).string()};
-  for (auto& w : split_words(flags)) argv.push_back(std::move(w));
+  const std::vector<std::string> argv = compiler_argv(s);
   const auto t0 = std::chrono::steady_clock::now();
   std::string write_error;
   auto run_compiler = [&](const std::string& unit, bool show_headers) {
@@ -555,10 +565,7 @@ BuiltPrelude build_fused_prelude(const std::string& source, const fs::path& dir)
   }
   fs::remove_all(folder, ec);
   fs::remove_all(mine, ec);
-  std::vector<std::string> argv = {s.compiler};
-  for (auto& w : split_words(std::string(fused_compile_flags()) + " " + s.extra_flags))
-    argv.push_back(std::move(w));
-  out.why_not = build_prelude_in(mine, prelude, argv, s.compile_time_limit_s);
+  out.why_not = build_prelude_in(mine, prelude, compiler_argv(s), s.compile_time_limit_s);
   if (out.why_not.empty()) fs::rename(mine, folder, ec);
   if (out.why_not.empty() && ec)
     out.why_not = fmt::format("cannot move it to {}: {}", folder.string(), ec.message());

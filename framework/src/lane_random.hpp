@@ -147,14 +147,16 @@ struct RngStream {
     return buf[pos++];
   }
   // The next word of the lanes in m (the others' positions stay; their value is unspecified).
+  // The shared position copied into every lane's, from now on each lane's own.
+  void diverge() {
+    c0v = LaneVu{} + c0;
+    posv = LaneVi{} + pos;
+    sparev = {LaneVi{} - has_spare};
+    diverged = true;
+  }
   LaneVu next_u32(LaneM m) {
     if (!diverged && every_lane(m)) return next_u32();  // the lanes still agree
-    if (!diverged) {
-      c0v = LaneVu{} + c0;
-      posv = LaneVi{} + pos;
-      sparev = {LaneVi{} - has_spare};
-      diverged = true;
-    }
+    if (!diverged) diverge();
     const LaneVi refill = m.v & (posv == 4);
     if (any_lane({refill})) {
       LaneVu b[4] = {c0v, c1, c2, LaneVu{} + c3};
@@ -184,7 +186,7 @@ struct RngStream {
   }
   LaneF normal(LaneM m) {
     if (!diverged && every_lane(m)) return normal();  // the lanes still agree
-    if (!diverged) next_u32(LaneM{LaneVi{}});         // into per-lane positions, drawing nothing
+    if (!diverged) diverge();
     const LaneM from_spare = m && sparev, fresh = m && !sparev;
     const LaneF kept = spare;
     LaneF first = kept;
