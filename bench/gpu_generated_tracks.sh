@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # The generated-track benchmark at the paper's size on one GPU (docs/reproduction.md,
 # "Generated tracks"): configs/studies/generated_tracks.toml, 20 tracks x 4 disturbances x
-# RA-MPPI / MPPI = 160 runs of 1 warm-up + LAPS scored laps (default 12), M 1024 x N 300 with
-# fast math, MPPI with the same 307 200 trajectories. Sized from gpu_race.sh's rate (twelve runs
-# of 100 laps share an H100 in about 3.5 minutes, about 5.7 laps a second): 160 x 13 laps is
-# about 6 minutes of laps plus the runs' starts, about 8 minutes in all. Runs on a build carried
+# RA-MPPI / MPPI = 160 runs of 1 warm-up + LAPS scored laps (default 10), M 1024 x N 300 with
+# fast math, MPPI with the same 307 200 trajectories. Measured: 160 x 11 laps took 379 s of one
+# H200 (2026-12-25; 16 workers), inside one 10-minute device call with room. Runs on a build carried
 # from the CPU machine (build/deps: libfmt, libtomlplusplus); the study folder is tarred into
 # $OUT (the device has no python: run tools/generated_tracks_summary.py on the tarball here).
 #   bench/gpu_generated_tracks.sh [SECONDS (default 560)] [extra ramppi study args...]
@@ -12,7 +11,7 @@
 set -u
 source "$(dirname "$0")/device_env.sh"
 limit=${1:-560}; shift || true
-laps=${LAPS:-12}
+laps=${LAPS:-10}
 name=generated_tracks_gpu
 nvidia-smi --query-gpu=name,driver_version,persistence_mode,clocks.max.sm --format=csv,noheader | tee "$OUTDIR/gpu.txt"
 start=$(date +%s)

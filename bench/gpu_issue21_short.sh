@@ -16,6 +16,9 @@ if [ "${1:-}" = "--pack" ]; then
   cp -L $b/framework/study/libramppi_study.so.0 $d/framework/study/
   cp $b/plugins/ramppi_*.so $d/plugins/
   cp -L $b/tests/test_cuda $d/tests/
+  # test_cuda's fixture plugins, read from <the configured build>/test_fixtures: the device's
+  # checkout is at the same path and bench/gpu_issue28.sh copies build-rel to build
+  cp -rL $b/test_fixtures $d/
   cp -L /usr/lib/x86_64-linux-gnu/libfmt.so.9 /usr/lib/x86_64-linux-gnu/libtomlplusplus.so.3 $d/deps/
   strip --strip-unneeded $d/ramppi $d/framework/*.so* $d/framework/*/*.so* $d/plugins/*.so $d/tests/test_cuda 2>/dev/null
   du -sh $d
