@@ -9,7 +9,8 @@
 # there: machine.txt says which), and bench/python_overhead.py on 2 cores (the development
 # VM's share) with the CUDA rows. Everything lands in $OUT (or /tmp/ramppi-out).
 #   CPU machine:    bench/gpu_python.sh --pack build-cuda     (a build with -DRAMPPI_CUDA=ON)
-#   device machine: bench/gpu_python.sh                       (carry build-dev)
+#   device machine: bench/gpu_python.sh [PYTEST ARGS...]      (carry build-dev; e.g. -x -k deadlock:
+#                   the chosen tests only, and no overhead benchmark)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -52,5 +53,6 @@ export PYTHONUNBUFFERED=1 PYTHONDONTWRITEBYTECODE=1
 set +e
 { echo "== $(python3 --version) $(python3 -c 'import numpy; print("numpy", numpy.__version__)')";
   python3 -m pytest -q -p no:cacheprovider -rs -m "not install" tests/python \
-    --deselect tests/python/test_examples.py::test_custom_cost; } 2>&1 | tee "$OUTDIR/pytest.txt"
+    --deselect tests/python/test_examples.py::test_custom_cost "$@"; } 2>&1 | tee "$OUTDIR/pytest.txt"
+[ $# -gt 0 ] && exit 0
 python3 bench/python_overhead.py --cpus 0,1 --repeat ${REPEAT:-3} 2>&1 | tee "$OUTDIR/bench_2cores.txt"

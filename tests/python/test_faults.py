@@ -55,10 +55,14 @@ def zero_cost(x, u, k, p):
 
 
 def in_subprocess(script, timeout=60):
-    """Runs `script` in a fresh interpreter (a deadlock there is a timeout here, not a hung
-    suite); returns its stdout, failing with its output when it did not exit 0."""
+    """Runs `script` in a fresh interpreter (a deadlock there is a failure here, not a hung
+    suite); returns its stdout, failing with its output when it did not exit 0. A child still
+    running 10 s before the timeout prints every thread's Python stack (faulthandler) and
+    exits, so a deadlock's failure says where each thread waits."""
     env = dict(os.environ)
     prelude = textwrap.dedent(f"""
+        import faulthandler
+        faulthandler.dump_traceback_later({timeout - 10}, exit=True)
         import sys, threading, numpy as np, ramppi, tomllib
         with open({str(CVAR)!r}, "rb") as f:
             cfg = tomllib.load(f)
@@ -70,6 +74,8 @@ def in_subprocess(script, timeout=60):
                            capture_output=True, text=True, timeout=timeout, env=env)
     except subprocess.TimeoutExpired as e:
         pytest.fail(f"deadlock: no exit within {timeout} s\n{e.stdout}\n{e.stderr}")
+    if "Timeout (0:" in p.stderr:
+        pytest.fail(f"deadlock: no exit within {timeout - 10} s; the threads' stacks:\n{p.stderr}")
     assert p.returncode == 0, p.stdout + p.stderr
     return p.stdout
 
