@@ -155,6 +155,7 @@ struct RngStream {
     diverged = true;
   }
   LaneVu next_u32(LaneM m) {
+    if (!diverged && !any_lane(m)) return LaneVu{};     // no lane draws: positions unchanged
     if (!diverged && every_lane(m)) return next_u32();  // the lanes still agree
     if (!diverged) diverge();
     const LaneVi refill = m.v & (posv == 4);
@@ -185,7 +186,8 @@ struct RngStream {
     return first;
   }
   LaneF normal(LaneM m) {
-    if (!diverged && every_lane(m)) return normal();  // the lanes still agree
+    if (!diverged && !any_lane(m)) return LaneF(0.f);  // no lane draws: positions unchanged
+    if (!diverged && every_lane(m)) return normal();   // the lanes still agree
     if (!diverged) diverge();
     const LaneM from_spare = m && sparev, fresh = m && !sparev;
     const LaneF kept = spare;
@@ -207,11 +209,27 @@ inline float per_component(const float* v, int n, int i) { return n == 1 ? v[0] 
 inline LaneF uniform_draw(RngStream& rng, float lo, float hi) {
   return fminf(fmaxf(lo + (hi - lo) * rng.uniform(), LaneF(lo)), LaneF(hi));
 }
+inline LaneF uniform_draw(RngStream& rng, float lo, float hi, LaneM m) {
+  return fminf(fmaxf(lo + (hi - lo) * rng.uniform(m), LaneF(lo)), LaneF(hi));
+}
 inline int selected_count(int n_components, int dim) {
   return n_components > 0 ? n_components : dim;
 }
 // The same draws and operations as distributions.hpp's sphere_normals, the fallback of a zero
 // norm chosen per lane.
+// With a mask: drawn where it holds (the other lanes' values are not used).
+inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z, LaneM mask) {
+  LaneF norm2 = 0.f;
+  for (int c = 0; c < m; ++c) {
+    z[c] = choose(mask, rng.normal(mask), LaneF(0.f));
+    norm2 += z[c] * z[c];
+  }
+  if (m == 0) return LaneF(0.f);
+  const LaneM ok = norm2 > LaneF(0.f);
+  z[0] = choose(ok, z[0], LaneF(1.f));
+  norm2 = choose(ok, norm2, LaneF(1.f));
+  return LaneF(radius) / sqrtf(norm2);
+}
 inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z) {
   LaneF norm2 = 0.f;
   for (int c = 0; c < m; ++c) {
@@ -240,10 +258,11 @@ struct LogGammaTerms {
   LaneF core;
   LaneF boost;
 };
-inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape) {
+// With a mask: drawn for the lanes where it holds (core = log d, boost = 0 elsewhere).
+inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape, LaneM m) {
   LogGammaTerms r;
   r.boost = 0.f;
-  const LaneM small = shape < 1.f;
+  const LaneM small = m && shape < 1.f;
   if (any_lane(small)) {
     const LaneF u = rng.uniform(small);
     r.boost = choose(small, logf(u) / shape, LaneF(0.f));
@@ -252,7 +271,7 @@ inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape) {
   const LaneF d = shape - 1.f / 3.f;
   const LaneF c = 1.f / sqrtf(9.f * d);
   r.core = logf(d);
-  LaneM active = all_lanes();
+  LaneM active = m;
   for (int tries = 0; tries < 16 && any_lane(active); ++tries) {
     const LaneF x = rng.normal(active);
     const LaneF t = 1.f + c * x;
@@ -265,6 +284,9 @@ inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape) {
     active = active && !accept;
   }
   return r;
+}
+inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape) {
+  return log_gamma_terms(rng, shape, all_lanes());
 }
 inline LaneF log_gamma_draw(RngStream& rng, LaneF shape) {
   const LogGammaTerms g = log_gamma_terms(rng, shape);

@@ -32,47 +32,72 @@ struct MixtureNoise {
     float student_t_sigma[ramppi::kMaxStateDim] = {1.f};
     int n_student_t_sigma = 1;
   };
+  // Component k's weight (a Params value: the same for every rollout).
+  RAMPPI_HD static auto weight(const Params& p, int k) {
+    return k == 0 ? p.gaussian_weight
+                  : k == 1 ? p.uniform_weight
+                           : k == 2 ? p.impulse_weight : k == 3 ? p.student_t_weight : p.none_weight;
+  }
   // The student_t plugin's draw (ramppi::student_t_draw) but for one rounding: log chi2 is
   // summed as (ln 2 + core) + boost here, as ln 2 + (core + boost) there. They differ only
   // for nu < 2 (boost != 0), in the last bit of about one draw in five; kept so that this
-  // plugin's numbers stay as they were.
-  RAMPPI_HD static float student_t(float nu, ramppi::RngStream& rng) {
-    const float z = rng.normal();
-    const ramppi::LogGammaTerms g = ramppi::log_gamma_terms(rng, 0.5f * nu);
-    return z * ramppi::student_t_factor(nu, 0.69314718f + g.core + g.boost);
+  // plugin's numbers stay as they were. Drawn where m holds (masked draws).
+  template <class Mask>
+  RAMPPI_HD static auto student_t(const Params& p, ramppi::RngStream& rng, Mask m) {
+    const auto z = rng.normal(m);
+    const ramppi::LogGammaTerms g = ramppi::log_gamma_terms(rng, 0.5f * p.student_t_nu, m);
+    return z * ramppi::student_t_factor(p.student_t_nu, 0.69314718f + g.core + g.boost);
   }
+  // One component per rollout, chosen by a drawn value: written with masks (pick[k]: this
+  // rollout's component is k) and masked draws rather than an `if` on the choice, so that the
+  // same math runs per rollout (CPU scalar, CUDA: the masks are bools and only the picked
+  // component draws) and in the CPU's SIMD lanes (each lane draws its own component's words).
   RAMPPI_HD static void sample(const Params& p, ramppi::RngStream& rng, int dim, float* w) {
     for (int i = 0; i < dim; ++i) w[i] = 0.f;
-    const float wt[5] = {p.gaussian_weight, p.uniform_weight, p.impulse_weight,
-                         p.student_t_weight, p.none_weight};
-    const float u = rng.uniform() * (wt[0] + wt[1] + wt[2] + wt[3] + wt[4]);
+    auto total = 0.f;
+    int last = 0;  // the last component of positive weight
+    for (int k = 0; k < 5; ++k) {
+      total += weight(p, k);
+      if (weight(p, k) > 0.f) last = k;
+    }
+    const auto u = rng.uniform() * total;
     // The first component whose cumulative weight exceeds u; the last one of positive weight
     // if u rounded up to the total.
-    int kind = 0;
-    float acc = 0.f;
-    for (int k = 0; k < 5; ++k)
-      if (wt[k] > 0.f) {
-        kind = k;
-        acc += wt[k];
-        if (u < acc) break;
+    const auto never = u < 0.f;  // false (u > 0)
+    auto none_yet = !never;
+    decltype(none_yet) pick[5];
+    auto acc = 0.f;
+    for (int k = 0; k < 5; ++k) {
+      pick[k] = never;
+      if (weight(p, k) > 0.f) {
+        acc += weight(p, k);
+        pick[k] = k == last ? none_yet : none_yet && u < acc;
+        none_yet = none_yet && !pick[k];
       }
-    if (kind == 0) {
-      for (int i = 0; i < dim; ++i)
-        w[i] = ramppi::per_component(p.gaussian_std, p.n_gaussian_std, i) * rng.normal();
-    } else if (kind == 1) {
-      for (int i = 0; i < dim; ++i)
-        w[i] = ramppi::uniform_draw(rng, ramppi::per_component(p.uniform_lo, p.n_uniform_lo, i),
-                                    ramppi::per_component(p.uniform_hi, p.n_uniform_hi, i));
-    } else if (kind == 2) {
-      float z[ramppi::kMaxStateDim];
-      const float scale = ramppi::sphere_normals(
-          rng, ramppi::selected_count(p.n_impulse_components, dim), p.impulse_a, z);
-      ramppi::scatter_components(z, scale, p.impulse_components, p.n_impulse_components, dim, w);
-    } else if (kind == 3) {
-      for (int i = 0; i < dim; ++i)
-        w[i] = ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) *
-               student_t(p.student_t_nu, rng);
     }
+    for (int i = 0; i < dim; ++i)
+      w[i] = ramppi::choose(
+          pick[0], ramppi::per_component(p.gaussian_std, p.n_gaussian_std, i) * rng.normal(pick[0]),
+          w[i]);
+    for (int i = 0; i < dim; ++i)
+      w[i] = ramppi::choose(
+          pick[1],
+          ramppi::uniform_draw(rng, ramppi::per_component(p.uniform_lo, p.n_uniform_lo, i),
+                               ramppi::per_component(p.uniform_hi, p.n_uniform_hi, i), pick[1]),
+          w[i]);
+    {
+      float z[ramppi::kMaxStateDim], jump[ramppi::kMaxStateDim];
+      const int m = ramppi::selected_count(p.n_impulse_components, dim);
+      const auto scale = ramppi::sphere_normals(rng, m, p.impulse_a, z, pick[2]);
+      for (int i = 0; i < dim; ++i) jump[i] = w[i];
+      ramppi::scatter_components(z, scale, p.impulse_components, p.n_impulse_components, dim, jump);
+      for (int i = 0; i < dim; ++i) w[i] = ramppi::choose(pick[2], jump[i], w[i]);
+    }
+    for (int i = 0; i < dim; ++i)
+      w[i] = ramppi::choose(pick[3],
+                            ramppi::per_component(p.student_t_sigma, p.n_student_t_sigma, i) *
+                                student_t(p, rng, pick[3]),
+                            w[i]);
   }
 };
 )

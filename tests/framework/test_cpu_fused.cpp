@@ -71,11 +71,9 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     const std::string info = one.backend().info();
     CAPTURE(info);
     REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
-    // The noise in the lanes too (the Student-t's Gamma rejection loop as masks on per-lane
-    // stream positions), except the mixture, whose component is chosen by an `if` on a drawn
-    // value: it is called per batch.
-    const bool noise_in_lanes = name.rfind("mixture", 0) != 0;
-    CHECK((info.find("called per batch") == std::string::npos) == noise_in_lanes);
+    // The noise in the lanes too, every shipped noise plugin's (the Student-t's Gamma rejection
+    // loop and the mixture's choice of component as masks on per-lane stream positions).
+    CHECK(info.find("called per batch") == std::string::npos);
     std::vector<float> x(ref.state_dim(), 0.f);
     if (ref.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};  // on the paper's track
     const std::vector<float> u_ref = ref.compute(x);

@@ -19,6 +19,11 @@ RAMPPI_HD inline float uniform_draw(RngStream& rng, float lo, float hi) {
   return fminf(fmaxf(lo + (hi - lo) * rng.uniform(), lo), hi);
 }
 
+// uniform_draw where m holds; nothing drawn where it does not (RngStream::uniform(m)).
+RAMPPI_HD inline float uniform_draw(RngStream& rng, float lo, float hi, bool m) {
+  return fminf(fmaxf(lo + (hi - lo) * rng.uniform(m), lo), hi);
+}
+
 // log G for G ~ Gamma(shape, 1), shape > 0, by Marsaglia and Tsang (2000), as two terms:
 // log G = core + boost. For shape < 1, Gamma(shape) = Gamma(shape + 1) U^(1 / shape):
 // boost = log(U) / shape (one uniform, drawn first) and core is the log of a
@@ -52,6 +57,12 @@ RAMPPI_HD inline LogGammaTerms log_gamma_terms(RngStream& rng, float shape) {
     }
   }
   return r;
+}
+
+// log_gamma_terms where m holds; nothing drawn (and core = boost = 0) where it does not.
+RAMPPI_HD inline LogGammaTerms log_gamma_terms(RngStream& rng, float shape, bool m) {
+  if (!m) return LogGammaTerms{0.f, 0.f};
+  return log_gamma_terms(rng, shape);
 }
 
 // log G, G ~ Gamma(shape, 1): core + boost of log_gamma_terms.
@@ -91,6 +102,15 @@ RAMPPI_HD inline float sphere_normals(RngStream& rng, int m, float radius, float
     norm2 = 1.f;
   }
   return radius / sqrtf(norm2);
+}
+
+// sphere_normals where `mask` holds; nothing drawn (z = 0, the factor 0) where it does not.
+RAMPPI_HD inline float sphere_normals(RngStream& rng, int m, float radius, float* z, bool mask) {
+  if (!mask) {
+    for (int c = 0; c < m; ++c) z[c] = 0.f;
+    return 0.f;
+  }
+  return sphere_normals(rng, m, radius, z);
 }
 
 // How many components a list of state indices selects: its length, or all dim when empty.

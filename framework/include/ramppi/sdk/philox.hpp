@@ -97,7 +97,7 @@ struct RngStream {
         --n_ahead;
       } else
 #endif
-      buf = philox4x32_10(ctr, k0, k1);
+        buf = philox4x32_10(ctr, k0, k1);
       ctr.v[0] += 1u;
       pos = 0;
     }
@@ -127,6 +127,13 @@ struct RngStream {
     has_spare = 1;
     return r * ct;
   }
+
+  // Masked draws (the form a noise plugin's math takes where a drawn value decides what is
+  // drawn next, so that it also runs in the CPU's SIMD lanes, lane_random.hpp): the draw where
+  // m holds, nothing drawn where it does not (the value is then 0.5 or 0 and must not be used;
+  // ramppi::choose(m, drawn, other) keeps it out).
+  RAMPPI_HD float uniform(bool m) { return m ? uniform() : 0.5f; }
+  RAMPPI_HD float normal(bool m) { return m ? normal() : 0.f; }
 };
 
 }  // namespace ramppi
