@@ -1,6 +1,7 @@
 # Fixture plugins for the plugin-load error tests, built into <build>/test_fixtures/.
 set(fixture_dir ${PROJECT_BINARY_DIR}/test_fixtures)
-foreach(name nodescriptor badabi rollout_index multiplicative throwing nan_cost undefined)
+foreach(name nodescriptor badabi rollout_index multiplicative throwing nan_cost undefined
+             branchy_noise)
   add_library(fixture_${name} MODULE fixtures/${name}.cpp)
   target_link_libraries(fixture_${name} PRIVATE ramppi::sdk)
   set_target_properties(fixture_${name} PROPERTIES PREFIX "" OUTPUT_NAME ramppi_${name}

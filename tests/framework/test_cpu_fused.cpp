@@ -13,6 +13,7 @@
 // (a sample on a discontinuity of a cost, the obstacle indicator, may flip), the control u0
 // within 1e-4.
 #include <doctest/doctest.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -260,6 +261,36 @@ TEST_CASE("fused: an out-of-tree dynamics plugin with its own disturbed step") {
       CHECK(spread(fused.diagnostics().risk, ref.diagnostics().risk).second <= 1e-5f);
       x[0] += 0.05f;
     }
+  }
+}
+
+TEST_CASE("fused: a noise plugin that branches on a drawn value is drawn per batch") {
+  // tests/framework/fixtures/branchy_noise.cpp: an `if` on rng.uniform() does not compile in
+  // the lanes, so the kernels run the rest fused with the noise drawn per batch beforehand
+  // (said in the backend's line), and the results stay within the fused tolerances of scalar.
+  std::string text;
+  for (const auto& [name, t] : ramppi::test::cuda_configs())
+    if (name == "cvar") text = t;
+  REQUIRE(!text.empty());
+  const std::string gauss = "[disturbance]\nplugin = \"gaussian\"\nstd = [1.0]";
+  const auto at = text.find(gauss);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, gauss.size(), "[disturbance]\nplugin = \"branchy_noise\"\np = 0.3");
+  text = fmt::format("plugin_path = [\"{}\"]\n", RAMPPI_FIXTURE_DIR) + text;
+  ramppi::Controller ref(make(text, "branchy", ramppi::CpuKernels::scalar, 1));
+  ramppi::Controller fused(make(text, "branchy", ramppi::CpuKernels::fused, 2));
+  const std::string info = fused.backend().info();
+  CAPTURE(info);
+  REQUIRE(info.find("lane kernels") != std::string::npos);
+  CHECK(info.find("'branchy_noise' called per batch") != std::string::npos);
+  std::vector<float> x(ref.state_dim(), 0.f);
+  for (int it = 0; it < 2; ++it) {
+    const auto u_ref = ref.compute(x), u = fused.compute(x);
+    const auto [far_s, worst_s] = spread(fused.diagnostics().cost, ref.diagnostics().cost);
+    const auto [far_r, worst_r] = spread(fused.diagnostics().risk, ref.diagnostics().risk);
+    CHECK(far_s <= 0.01);
+    CHECK(far_r <= 0.01);
+    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u[j] - u_ref[j]) <= 1e-4f);
   }
 }
 
