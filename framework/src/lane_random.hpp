@@ -216,31 +216,31 @@ inline int selected_count(int n_components, int dim) {
   return n_components > 0 ? n_components : dim;
 }
 // The same draws and operations as distributions.hpp's sphere_normals, the fallback of a zero
-// norm chosen per lane.
-// With a mask: drawn where it holds (the other lanes' values are not used).
-inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z, LaneM mask) {
-  LaneF norm2 = 0.f;
-  for (int c = 0; c < m; ++c) {
-    z[c] = choose(mask, rng.normal(mask), LaneF(0.f));
-    norm2 += z[c] * z[c];
-  }
+// norm chosen per lane; with a mask, drawn where it holds (the other lanes' values are not used).
+// radius / |z| from norm2 = |z|^2, z[0] = 1 where norm2 is 0 (both forms' end).
+inline LaneF sphere_factor(int m, float radius, LaneF norm2, LaneF* z) {
   if (m == 0) return LaneF(0.f);
   const LaneM ok = norm2 > LaneF(0.f);
   z[0] = choose(ok, z[0], LaneF(1.f));
   norm2 = choose(ok, norm2, LaneF(1.f));
   return LaneF(radius) / sqrtf(norm2);
 }
+inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z, LaneM mask) {
+  LaneF norm2 = 0.f;
+  for (int c = 0; c < m; ++c) {
+    z[c] = choose(mask, rng.normal(mask), LaneF(0.f));
+    norm2 += z[c] * z[c];
+  }
+  return sphere_factor(m, radius, norm2, z);
+}
+// Every lane draws (the stream's shared position while the lanes agree).
 inline LaneF sphere_normals(RngStream& rng, int m, float radius, LaneF* z) {
   LaneF norm2 = 0.f;
   for (int c = 0; c < m; ++c) {
     z[c] = rng.normal();
     norm2 += z[c] * z[c];
   }
-  if (m == 0) return LaneF(0.f);
-  const LaneM ok = norm2 > LaneF(0.f);
-  z[0] = choose(ok, z[0], LaneF(1.f));
-  norm2 = choose(ok, norm2, LaneF(1.f));
-  return LaneF(radius) / sqrtf(norm2);
+  return sphere_factor(m, radius, norm2, z);
 }
 inline void scatter_components(const LaneF* v, LaneF scale, const float* components,
                                int n_components, int dim, LaneF* w) {

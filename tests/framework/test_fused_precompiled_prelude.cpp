@@ -161,6 +161,16 @@ fs::path compile_other_kernel(int which, const std::string& extra = "") {
   return r.kernels.file;
 }
 
+// `src` compiled with the default settings: no error, no warning, compiled (not found).
+ramppi::detail::FusedCompileResult compiled_cleanly(const std::string& src) {
+  auto r = ramppi::detail::find_fused_kernels(src, ramppi::CpuSettings{});
+  CAPTURE(r.error);
+  REQUIRE(r.error.empty());
+  CHECK(r.warnings.empty());
+  CHECK(r.kernels.origin == FusedOrigin::compiled);
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("an empty cache's first compile is the source whole; the second builds the prelude") {
@@ -171,21 +181,14 @@ TEST_CASE("an empty cache's first compile is the source whole; the second builds
   const auto config = test_config(0);
   const std::string src = source_of(config);
   ramppi::CpuSettings s;
-  auto r = ramppi::detail::find_fused_kernels(src, s);
-  CAPTURE(r.error);
-  REQUIRE(r.error.empty());
-  CHECK(r.warnings.empty());
-  CHECK(r.kernels.origin == FusedOrigin::compiled);
+  auto r = compiled_cleanly(src);
   CHECK(!r.kernels.prelude_precompiled);
   CHECK(files_named(cache_dir, "prelude-", "").empty());  // not built
   const fs::path first_lib = r.kernels.file;
   r = {};
   const std::vector<float> whole = results_of(config, "kernels from the cache");
   // Another plugin set: the cache holds a kernel now, so the prelude is built and used.
-  r = ramppi::detail::find_fused_kernels(source_of(test_config(8)), s);
-  REQUIRE(r.error.empty());
-  CHECK(r.warnings.empty());
-  CHECK(r.kernels.origin == FusedOrigin::compiled);
+  r = compiled_cleanly(source_of(test_config(8)));
   CHECK(r.kernels.prelude_precompiled);
   CHECK(prelude_gchs(cache_dir).size() == 1);
   r = {};
@@ -545,12 +548,7 @@ TEST_CASE(
   }
   {
     ScopedEnv cache("RAMPPI_CACHE_DIR", cache_dir.string());
-    ramppi::CpuSettings s;
-    auto r = ramppi::detail::find_fused_kernels(src, s);
-    CAPTURE(r.error);
-    REQUIRE(r.error.empty());
-    CHECK(r.warnings.empty());
-    CHECK(r.kernels.origin == FusedOrigin::compiled);
+    auto r = compiled_cleanly(src);
     CHECK(r.kernels.prelude_precompiled);
     CHECK(r.kernels.prelude_built_in);
     CHECK(files_named(cache_dir, "prelude-", "").empty());  // none of the cache's built
