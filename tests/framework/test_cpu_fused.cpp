@@ -61,6 +61,21 @@ std::pair<double, float> spread(const std::vector<float>& a, const std::vector<f
   return {a.empty() ? 0.0 : static_cast<double>(far) / a.size(), worst};
 }
 
+// The fused path against the scalar reference, to the tolerances above: S and rho within 1e-5
+// for at least 99 % of the samples, the control u0 within 1e-4; the spreads are printed.
+void check_close_to_scalar(const std::string& label, const ramppi::Diagnostics& fused,
+                           const ramppi::Diagnostics& ref, const std::vector<float>& u,
+                           const std::vector<float>& u_ref) {
+  const auto [far_s, worst_s] = spread(fused.cost, ref.cost);
+  const auto [far_r, worst_r] = spread(fused.risk, ref.risk);
+  MESSAGE(label << ": S beyond 1e-5 " << far_s << " (max rel " << worst_s << "), rho beyond 1e-5 "
+                << far_r << " (max rel " << worst_r << ")");
+  CHECK(far_s <= 0.01);
+  CHECK(far_r <= 0.01);
+  REQUIRE(u.size() == u_ref.size());
+  for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u[j] - u_ref[j]) <= 1e-4f);
+}
+
 }  // namespace
 
 TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin") {
@@ -93,13 +108,8 @@ TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin
     for (size_t i = 0; i < dr.controls.size(); ++i)
       worst_u = std::max(worst_u, std::abs(d1.controls[i] - dr.controls[i]));
     CHECK(worst_u <= 1e-5f);
-    const auto [far_s, worst_s] = spread(d1.cost, dr.cost);
-    const auto [far_r, worst_r] = spread(d1.risk, dr.risk);
-    MESSAGE(name << ": controls max diff " << worst_u << "; S beyond 1e-5 " << far_s << " (max rel "
-                 << worst_s << "), rho beyond 1e-5 " << far_r << " (max rel " << worst_r << ")");
-    CHECK(far_s <= 0.01);
-    CHECK(far_r <= 0.01);
-    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
+    MESSAGE(name << ": controls max diff " << worst_u);
+    check_close_to_scalar(name, d1, dr, u1, u_ref);
   }
 }
 
@@ -128,13 +138,8 @@ TEST_CASE("fused: Student-t noise in the lanes draws each rollout's own words (n
     std::vector<float> x(ref.state_dim(), 0.f);
     for (int it = 0; it < 2; ++it) {
       const std::vector<float> u_ref = ref.compute(x), u1 = one.compute(x);
-      const auto [far_s, worst_s] = spread(one.diagnostics().cost, ref.diagnostics().cost);
-      const auto [far_r, worst_r] = spread(one.diagnostics().risk, ref.diagnostics().risk);
-      MESSAGE("nu " << std::string(nu) << ": S beyond 1e-5 " << far_s << " (max rel " << worst_s
-                    << "), rho beyond 1e-5 " << far_r << " (max rel " << worst_r << ")");
-      CHECK(far_s <= 0.01);
-      CHECK(far_r <= 0.01);
-      for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u1[j] - u_ref[j]) <= 1e-4f);
+      check_close_to_scalar(std::string("nu ") + nu, one.diagnostics(), ref.diagnostics(), u1,
+                            u_ref);
     }
   }
 }
@@ -286,11 +291,7 @@ TEST_CASE("fused: a noise plugin that branches on a drawn value is drawn per bat
   std::vector<float> x(ref.state_dim(), 0.f);
   for (int it = 0; it < 2; ++it) {
     const auto u_ref = ref.compute(x), u = fused.compute(x);
-    const auto [far_s, worst_s] = spread(fused.diagnostics().cost, ref.diagnostics().cost);
-    const auto [far_r, worst_r] = spread(fused.diagnostics().risk, ref.diagnostics().risk);
-    CHECK(far_s <= 0.01);
-    CHECK(far_r <= 0.01);
-    for (size_t j = 0; j < u_ref.size(); ++j) CHECK(std::abs(u[j] - u_ref[j]) <= 1e-4f);
+    check_close_to_scalar("branchy_noise", fused.diagnostics(), ref.diagnostics(), u, u_ref);
   }
 }
 
