@@ -448,6 +448,7 @@ PYBIND11_MODULE(_core, m) {
   using namespace ramppi::python;
   m.doc() = "ramppi's C++ core (use the ramppi package)";
   m.attr("version") = RAMPPI_PY_VERSION;
+  init_numpy_statics();  // before any thread can need them (py_values.hpp)
 
   m.def("_set_errors", [](py::object config, py::object plugin, py::object backend) {
     g_config_error = config.inc_ref().ptr();

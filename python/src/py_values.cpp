@@ -22,6 +22,15 @@ py::handle numpy() {
   return np;
 }
 
+}  // namespace
+
+void init_numpy_statics() {
+  numpy();
+  py::detail::npy_api::get();
+}
+
+namespace {
+
 std::string shape_text(const Shape& s) {
   std::string out = "(";
   for (size_t i = 0; i < s.size(); ++i)

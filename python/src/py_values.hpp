@@ -41,6 +41,14 @@ double real_number(pybind11::handle value, const std::string& what, const std::s
 // An integer within [lo, hi] (a Python int, or a numpy integer).
 long long integer_in(pybind11::handle value, const std::string& what, long long lo, long long hi);
 
+// Fills, at the module's import, the lazily made statics that the calls below reach: numpy
+// itself and pybind11's numpy API table (npy_api, filled by importing numpy.core.multiarray on
+// first use). Filled later, by the first array a Python plugin's arguments need, two threads
+// could race for them: pybind11 before 2.12 fills npy_api under a C++ static guard, and with
+// numpy 2 its import (the numpy.core shim) drops the GIL while a second thread, holding the
+// GIL, waits on that guard: a deadlock (the pool's workers each calling a Python plugin).
+void init_numpy_statics();
+
 // Numpy arrays owning their values, with the strides given (not derived from the dtype).
 pybind11::array_t<float> float_array(std::vector<float>&& v, const Shape& shape);
 pybind11::array_t<float> float_array(const float* p, const Shape& shape);  // a copy

@@ -54,16 +54,19 @@ def zero_cost(x, u, k, p):
     return np.zeros(len(x))
 
 
-def in_subprocess(script, timeout=60):
+def in_subprocess(script, timeout=60, before_ramppi=""):
     """Runs `script` in a fresh interpreter (a deadlock there is a failure here, not a hung
     suite); returns its stdout, failing with its output when it did not exit 0. A child still
     running 10 s before the timeout prints every thread's Python stack (faulthandler) and
-    exits, so a deadlock's failure says where each thread waits."""
+    exits, so a deadlock's failure says where each thread waits. `before_ramppi`: a line run
+    after numpy's import and before ramppi's."""
     env = dict(os.environ)
     prelude = textwrap.dedent(f"""
         import faulthandler
         faulthandler.dump_traceback_later({timeout - 10}, exit=True)
-        import sys, threading, numpy as np, ramppi, tomllib
+        import sys, threading, numpy as np
+        {before_ramppi}
+        import ramppi, tomllib
         with open({str(CVAR)!r}, "rb") as f:
             cfg = tomllib.load(f)
         cfg["controller"].update({{k.split(".")[1]: v for k, v in {SMALL!r}.items()}})
@@ -251,6 +254,28 @@ def test_mean_sequence_from_another_thread_during_a_python_plugin_does_not_deadl
         print("read", got)
     """)
     assert "read [(12, 2)]" in out
+
+
+def test_first_arrays_of_two_threads_in_python_plugins_do_not_deadlock():
+    # The first arrays made after `import ramppi` are the Python plugin's arguments, on the pool's
+    # two workers at once. pybind11 < 2.12 fills its numpy API table on first use under a C++
+    # static guard, importing numpy.core.multiarray: a module numpy 2 does not load, so the
+    # import drops the GIL while the other worker waits on the guard holding it. Hung on a device
+    # run (numpy 2.5, pybind11 2.10); here numpy 1 has the module loaded, so the test unloads it
+    # first (the import then runs again, as under numpy 2). A race: it hung in 2 of 3 runs
+    # before the fix, so five fresh interpreters.
+    for _ in range(5):
+        out = in_subprocess("""
+            def cost(x, u, k, p):
+                return np.zeros(len(x))
+            ramppi.register_cost("py_first_arrays", cost)
+            cfg["cost"].append({"plugin": "py_first_arrays"})
+            cfg["controller"]["threads"] = 2
+            c = ramppi.Controller.from_dict(cfg, base_dir=base)
+            c.compute(np.zeros(4))
+            print("computed")
+        """, timeout=30, before_ramppi='sys.modules.pop("numpy.core.multiarray", None)')
+        assert "computed" in out
 
 
 @pytest.mark.parametrize("call", ["c.compute(np.zeros(4))", "c.mean_sequence",
