@@ -12,11 +12,12 @@ typedef unsigned long long LaneVu64 __attribute__((vector_size(8 * kLanes)));
 // hi, lo of a * b for each lane.
 inline void lane_mulhilo(unsigned a, LaneVu b, LaneVu& hi, LaneVu& lo) {
 #if defined(__AVX512F__)
-  // As below, in one zmm register.
+  // As below, in one zmm register; the even lanes' high words are swapped down into the odd
+  // products by one masked shuffle (where AVX2 needs a shift and a blend).
   const __m512i bb = reinterpret_cast<__m512i>(b), aa = _mm512_set1_epi32(static_cast<int>(a));
   const __m512i even = _mm512_mul_epu32(bb, aa);
   const __m512i odd = _mm512_mul_epu32(_mm512_srli_epi64(bb, 32), aa);
-  hi = reinterpret_cast<LaneVu>(_mm512_mask_blend_epi32(0xAAAA, _mm512_srli_epi64(even, 32), odd));
+  hi = reinterpret_cast<LaneVu>(_mm512_mask_shuffle_epi32(odd, 0x5555, even, _MM_PERM_CDAB));
 #elif defined(__AVX2__)
   // 32 x 32 -> 64 products of the even lanes and of the odd lanes (moved down), then the high
   // words of both interleaved back.
