@@ -69,7 +69,10 @@ jit() {  # jit LABEL ARGS...: the setup line of a short bench (compile or cache 
   row "filtering RA 1024x300 fast" $filt --fast-math
   echo "== CUDA tests"
   export RAMPPI_CACHE_DIR=/tmp/jit-tests
-  timeout 60 "$d/tests/test_cuda" > "$O/test_cuda.txt" 2>&1
+  # test_cuda reads the configured build's plugins/ and test_fixtures/ (<root>/build): the packed
+  # build takes its place there, as in bench/gpu_issue28.sh
+  [ -d "$root/build/test_fixtures" ] || { rm -rf "$root/build" && cp -r "$d" "$root/build"; }
+  timeout 300 "$d/tests/test_cuda" > "$O/test_cuda.txt" 2>&1
   echo "test_cuda rc=$?"
   grep -E "test cases|assertions" "$O/test_cuda.txt"
   grep -B2 -A12 "ERROR" "$O/test_cuda.txt" | head -30
