@@ -92,12 +92,8 @@ inline void lane_step_normals(unsigned k0, unsigned k1, unsigned iteration, Lane
   }
 }
 
-// Whether any lane's condition holds.
-inline bool any_lane(LaneM m) {
-  int r = 0;
-  for (int l = 0; l < kLanes; ++l) r |= m.v[l];
-  return r != 0;
-}
+// Whether any lane's condition holds (lane_types.hpp).
+inline bool any_lane(LaneM m) { return any_true(m); }
 inline LaneM all_lanes() { return {LaneVi{} - 1}; }
 // Whether every lane's condition holds.
 inline bool every_lane(LaneM m) {

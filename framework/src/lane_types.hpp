@@ -8,7 +8,7 @@
 //   `const auto*` (`const float*` would read as a LaneF pointer);
 //   arithmetic + - * / (also with float operands), comparisons (giving a LaneM),
 //   masks combined with && || ! (both sides evaluated), ramppi::choose(mask, a, b) for a
-//   varying condition (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
+//   varying condition, ramppi::any_true(mask) for a block computed only where a lane needs it (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
 //   per-call path), sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
 //   floorf copysignf, clampf, ramppi::sincos_pi and sin_pi (half-turns); uniform control flow
 //   (on Params, loop counters, k) as written.
@@ -106,6 +106,21 @@ inline LaneI operator*(LaneI a, int b) { return LaneI(a.v * b); }
 inline LaneI operator*(int a, LaneI b) { return LaneI(a * b.v); }
 inline LaneI operator&(LaneI a, int b) { return LaneI(a.v & b); }
 inline LaneM operator!=(LaneI a, int b) { return {a.v != b}; }
+
+// Whether c holds in any lane (hd.hpp's any_true for scalars).
+inline bool any_true(LaneM c) {
+#if defined(__AVX512F__)
+  const __m512i m = reinterpret_cast<__m512i>(c.v);
+  return _mm512_test_epi32_mask(m, m) != 0;  // one vptestmd and a mask test
+#elif defined(__AVX2__)
+  const __m256i m = reinterpret_cast<__m256i>(c.v);
+  return !_mm256_testz_si256(m, m);
+#else
+  int r = 0;
+  for (int l = 0; l < kLanes; ++l) r |= c.v[l];
+  return r != 0;
+#endif
+}
 
 // The lane form of `c ? a : b` (hd.hpp's choose for scalars).
 inline LaneF choose(LaneM c, LaneF a, LaneF b) { return LaneF(c.v ? a.v : b.v); }

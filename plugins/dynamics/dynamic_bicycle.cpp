@@ -59,16 +59,26 @@ struct DynamicBicycle {
     d[1] = vx * sp + vy * cp;
     d[2] = om;
     d[3] = p.motor_gain * (u[0] - vx / p.motor_speed_scale - p.motor_offset);
-    // Both regimes are computed and one is chosen per rollout (the same values as an if/else,
-    // and the form that runs in SIMD lanes); the unused one may be inf or NaN.
+    // Each regime is computed where some rollout is in it (any_true: for one rollout, whether
+    // it is; in SIMD lanes, whether any lane is) and chosen per rollout: the values of an
+    // if/else, in a form that also runs in lanes; an unused regime's values may be inf or NaN.
     const auto tyre_model = vx >= p.kinematic_speed;
-    const float af = delta - atanf((om * p.lf + vy) / vx);
-    const float ar = atanf((om * p.lr - vy) / vx);
-    const float ffy = p.front_force_factor * tyre(p, af) * p.m * p.g * p.lr / len;
-    const float fry = p.rear_force_factor * tyre(p, ar) * p.m * p.g * p.lf / len;
-    const float om_kin = vx * tan_d / len;
-    d[4] = ramppi::choose(tyre_model, (fry + ffy * cd) / p.m - vx * om, (om_kin * p.lr - vy) / tau);
-    d[5] = ramppi::choose(tyre_model, (ffy * p.lf * cd - fry * p.lr) / p.iz, (om_kin - om) / tau);
+    float tyre_dvy = 0.f, tyre_dom = 0.f, kin_dvy = 0.f, kin_dom = 0.f;
+    if (ramppi::any_true(tyre_model)) {
+      const float af = delta - atanf((om * p.lf + vy) / vx);
+      const float ar = atanf((om * p.lr - vy) / vx);
+      const float ffy = p.front_force_factor * tyre(p, af) * p.m * p.g * p.lr / len;
+      const float fry = p.rear_force_factor * tyre(p, ar) * p.m * p.g * p.lf / len;
+      tyre_dvy = (fry + ffy * cd) / p.m - vx * om;
+      tyre_dom = (ffy * p.lf * cd - fry * p.lr) / p.iz;
+    }
+    if (ramppi::any_true(!tyre_model)) {
+      const float om_kin = vx * tan_d / len;
+      kin_dvy = (om_kin * p.lr - vy) / tau;
+      kin_dom = (om_kin - om) / tau;
+    }
+    d[4] = ramppi::choose(tyre_model, tyre_dvy, kin_dvy);
+    d[5] = ramppi::choose(tyre_model, tyre_dom, kin_dom);
   }
   struct Deriv {
     const Params& p;

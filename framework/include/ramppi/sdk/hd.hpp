@@ -31,6 +31,13 @@ RAMPPI_HD inline float clampf(float v, float lo, float hi) { return fminf(fmaxf(
 // framework/src/lane_types.hpp). Scalar code gets exactly c ? a : b.
 RAMPPI_HD inline float choose(bool c, float a, float b) { return c ? a : b; }
 RAMPPI_HD inline int choose(bool c, int a, int b) { return c ? a : b; }
+// Whether c holds: for a rollout, c itself; in the SIMD lanes (lane_types.hpp), whether it
+// holds for any lane. `if (ramppi::any_true(c)) { ... }` computes a block only where some
+// rollout needs it (the scalar path and the GPU skip it for a rollout where c is false, the
+// lanes where it is false in every lane); its results must then go through choose(c, ...),
+// which keeps the values of the rollouts that took the block, so the results are the same as
+// computing it everywhere.
+RAMPPI_HD inline bool any_true(bool c) { return c; }
 // static_cast<int>(x) and back, and p[i]: the scalar forms of the lane operations the SDK's
 // templates (world.hpp's track_query) use.
 RAMPPI_HD inline int trunc_to_int(float x) { return static_cast<int>(x); }
