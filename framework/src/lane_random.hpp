@@ -92,8 +92,6 @@ inline void lane_step_normals(unsigned k0, unsigned k1, unsigned iteration, Lane
   }
 }
 
-// Whether any lane's condition holds (lane_types.hpp).
-inline bool any_lane(LaneM m) { return any_true(m); }
 inline LaneM all_lanes() { return {LaneVi{} - 1}; }
 // Whether every lane's condition holds.
 inline bool every_lane(LaneM m) {
@@ -152,11 +150,11 @@ struct RngStream {
     diverged = true;
   }
   LaneVu next_u32(LaneM m) {
-    if (!diverged && !any_lane(m)) return LaneVu{};     // no lane draws: positions unchanged
+    if (!diverged && !any_true(m)) return LaneVu{};     // no lane draws: positions unchanged
     if (!diverged && every_lane(m)) return next_u32();  // the lanes still agree
     if (!diverged) diverge();
     const LaneVi refill = m.v & (posv == 4);
-    if (any_lane({refill})) {
+    if (any_true({refill})) {
       LaneVu b[4] = {c0v, c1, c2, LaneVu{} + c3};
       lane_philox(b, k0, k1);
       for (int j = 0; j < 4; ++j) buf[j] = refill ? b[j] : buf[j];
@@ -183,13 +181,13 @@ struct RngStream {
     return first;
   }
   LaneF normal(LaneM m) {
-    if (!diverged && !any_lane(m)) return LaneF(0.f);  // no lane draws: positions unchanged
+    if (!diverged && !any_true(m)) return LaneF(0.f);  // no lane draws: positions unchanged
     if (!diverged && every_lane(m)) return normal();   // the lanes still agree
     if (!diverged) diverge();
     const LaneM from_spare = m && sparev, fresh = m && !sparev;
     const LaneF kept = spare;
     LaneF first = kept;
-    if (any_lane(fresh)) {
+    if (any_true(fresh)) {
       const LaneVu w1 = next_u32(fresh);
       const LaneVu w2 = next_u32(fresh);
       LaneF second;
@@ -260,7 +258,7 @@ inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape, LaneM m) {
   LogGammaTerms r;
   r.boost = 0.f;
   const LaneM small = m && shape < 1.f;
-  if (any_lane(small)) {
+  if (any_true(small)) {
     const LaneF u = rng.uniform(small);
     r.boost = choose(small, logf(u) / shape, LaneF(0.f));
     shape = choose(small, shape + 1.f, shape);
@@ -269,7 +267,7 @@ inline LogGammaTerms log_gamma_terms(RngStream& rng, LaneF shape, LaneM m) {
   const LaneF c = 1.f / sqrtf(9.f * d);
   r.core = logf(d);
   LaneM active = m;
-  for (int tries = 0; tries < 16 && any_lane(active); ++tries) {
+  for (int tries = 0; tries < 16 && any_true(active); ++tries) {
     const LaneF x = rng.normal(active);
     const LaneF t = 1.f + c * x;
     const LaneM drawn = active && !(t <= 0.f);
