@@ -144,6 +144,29 @@ TEST_CASE("fused: Student-t noise in the lanes draws each rollout's own words (n
   }
 }
 
+TEST_CASE("fused: the bicycle's two regimes mixed within one lane group give the scalar values") {
+  // Starting at vx = kinematic_speed (0.05 m/s), the sampled throttle puts some rollouts of each
+  // 16-lane group above and some below it from the first step, so the tyre and the kinematic
+  // blocks (each under ramppi::any_true) both run in the lanes and each lane must keep its own
+  // regime's values; on the scalar path each rollout computes only its own.
+  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
+    if (name.rfind("bicycle", 0) != 0) continue;
+    CAPTURE(name);
+    ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
+    ramppi::Controller one(make(text, name, ramppi::CpuKernels::fused, 1));
+    ramppi::Controller two(make(text, name, ramppi::CpuKernels::fused, 2));
+    REQUIRE(one.backend().info().find("lane kernels") != std::string::npos);
+    const std::vector<float> x = {2.0f, 0.6f, 0.3f, 0.05f, 0.0f, 0.0f};
+    const std::vector<float> u_ref = ref.compute(x);
+    const std::vector<float> u1 = one.compute(x);
+    const std::vector<float> u2 = two.compute(x);
+    CHECK(same_bits(one.diagnostics().risk, two.diagnostics().risk));
+    CHECK(same_bits(u1, u2));
+    check_close_to_scalar(name + " at the regime switch", one.diagnostics(), ref.diagnostics(), u1,
+                          u_ref);
+  }
+}
+
 TEST_CASE("fused: the lane width (16 with AVX-512, 8 without) changes no bit") {
   // Every lane operation is per lane, so the kernels compiled for 8 lanes (-mno-avx512f) and
   // for this machine's width give the same S, rho and controls. Where the machine has no
