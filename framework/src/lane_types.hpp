@@ -8,8 +8,9 @@
 //   `const auto*` (`const float*` would read as a LaneF pointer);
 //   arithmetic + - * / (also with float operands), comparisons (giving a LaneM),
 //   masks combined with && || ! (both sides evaluated), ramppi::choose(mask, a, b) for a
-//   varying condition, ramppi::any_true(mask) for a block computed only where a lane needs it (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
-//   per-call path), sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
+//   varying condition (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
+//   per-call path), `if (ramppi::any_true(mask))` for a block computed only where a lane needs
+//   it, sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
 //   floorf copysignf, clampf, ramppi::sincos_pi and sin_pi (half-turns); uniform control flow
 //   (on Params, loop counters, k) as written.
 // sqrtf, fabsf, floorf, arithmetic and comparisons give the same bits as the scalar functions;
