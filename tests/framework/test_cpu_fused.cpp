@@ -79,37 +79,47 @@ void check_close_to_scalar(const std::string& label, const ramppi::Diagnostics& 
 }  // namespace
 
 TEST_CASE("fused lane kernels agree with the scalar path on every shipped plugin") {
+  // The bicycle configs a second time from fresh controllers at vx = kinematic_speed (0.05
+  // m/s): the sampled throttle puts some rollouts of each 16-lane group above and some below it
+  // from the first step, so the tyre and the kinematic blocks (each under ramppi::any_true) both
+  // run in the lanes and each lane must keep its own regime's values; on the scalar path each
+  // rollout computes only its own.
   for (const auto& [name, text] : ramppi::test::cuda_configs()) {
-    CAPTURE(name);
-    ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
-    ramppi::Controller one(make(text, name, ramppi::CpuKernels::fused, 1));
-    ramppi::Controller two(make(text, name, ramppi::CpuKernels::fused, 2));
-    const std::string info = one.backend().info();
-    CAPTURE(info);
-    REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
-    // The noise in the lanes too, every shipped noise plugin's (the Student-t's Gamma rejection
-    // loop and the mixture's choice of component as masks on per-lane stream positions).
-    CHECK(info.find("called per batch") == std::string::npos);
-    std::vector<float> x(ref.state_dim(), 0.f);
-    if (ref.state_dim() == 6) x = {2.0f, 0.6f, 0.3f, 1.0f, 0.0f, 0.0f};  // on the paper's track
-    const std::vector<float> u_ref = ref.compute(x);
-    const std::vector<float> u1 = one.compute(x);
-    const std::vector<float> u2 = two.compute(x);
-    const auto& dr = ref.diagnostics();
-    const auto& d1 = one.diagnostics();
-    const auto& d2 = two.diagnostics();
-    // Thread count: the same bits.
-    CHECK(same_bits(d1.cost, d2.cost));
-    CHECK(same_bits(d1.risk, d2.risk));
-    CHECK(same_bits(u1, u2));
-    // Scalar reference: the samples, S and rho within the tolerances.
-    REQUIRE(d1.controls.size() == dr.controls.size());
-    float worst_u = 0;
-    for (size_t i = 0; i < dr.controls.size(); ++i)
-      worst_u = std::max(worst_u, std::abs(d1.controls[i] - dr.controls[i]));
-    CHECK(worst_u <= 1e-5f);
-    MESSAGE(name << ": controls max diff " << worst_u);
-    check_close_to_scalar(name, d1, dr, u1, u_ref);
+    for (const bool at_switch : {false, true}) {
+      const std::string label = at_switch ? name + " at the regime switch" : name;
+      CAPTURE(label);
+      ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
+      if (at_switch && ref.state_dim() != 6) break;
+      ramppi::Controller one(make(text, name, ramppi::CpuKernels::fused, 1));
+      ramppi::Controller two(make(text, name, ramppi::CpuKernels::fused, 2));
+      const std::string info = one.backend().info();
+      CAPTURE(info);
+      REQUIRE(info.find("lane kernels") != std::string::npos);  // fused, not the fallback
+      // The noise in the lanes too, every shipped noise plugin's (the Student-t's Gamma rejection
+      // loop and the mixture's choice of component as masks on per-lane stream positions).
+      CHECK(info.find("called per batch") == std::string::npos);
+      std::vector<float> x(ref.state_dim(), 0.f);
+      if (ref.state_dim() == 6)  // on the paper's track
+        x = {2.0f, 0.6f, 0.3f, at_switch ? 0.05f : 1.0f, 0.0f, 0.0f};
+      const std::vector<float> u_ref = ref.compute(x);
+      const std::vector<float> u1 = one.compute(x);
+      const std::vector<float> u2 = two.compute(x);
+      const auto& dr = ref.diagnostics();
+      const auto& d1 = one.diagnostics();
+      const auto& d2 = two.diagnostics();
+      // Thread count: the same bits.
+      CHECK(same_bits(d1.cost, d2.cost));
+      CHECK(same_bits(d1.risk, d2.risk));
+      CHECK(same_bits(u1, u2));
+      // Scalar reference: the samples, S and rho within the tolerances.
+      REQUIRE(d1.controls.size() == dr.controls.size());
+      float worst_u = 0;
+      for (size_t i = 0; i < dr.controls.size(); ++i)
+        worst_u = std::max(worst_u, std::abs(d1.controls[i] - dr.controls[i]));
+      CHECK(worst_u <= 1e-5f);
+      MESSAGE(label << ": controls max diff " << worst_u);
+      check_close_to_scalar(label, d1, dr, u1, u_ref);
+    }
   }
 }
 
@@ -141,29 +151,6 @@ TEST_CASE("fused: Student-t noise in the lanes draws each rollout's own words (n
       check_close_to_scalar(std::string("nu ") + nu, one.diagnostics(), ref.diagnostics(), u1,
                             u_ref);
     }
-  }
-}
-
-TEST_CASE("fused: the bicycle's two regimes mixed within one lane group give the scalar values") {
-  // Starting at vx = kinematic_speed (0.05 m/s), the sampled throttle puts some rollouts of each
-  // 16-lane group above and some below it from the first step, so the tyre and the kinematic
-  // blocks (each under ramppi::any_true) both run in the lanes and each lane must keep its own
-  // regime's values; on the scalar path each rollout computes only its own.
-  for (const auto& [name, text] : ramppi::test::cuda_configs()) {
-    if (name.rfind("bicycle", 0) != 0) continue;
-    CAPTURE(name);
-    ramppi::Controller ref(make(text, name, ramppi::CpuKernels::scalar, 1));
-    ramppi::Controller one(make(text, name, ramppi::CpuKernels::fused, 1));
-    ramppi::Controller two(make(text, name, ramppi::CpuKernels::fused, 2));
-    REQUIRE(one.backend().info().find("lane kernels") != std::string::npos);
-    const std::vector<float> x = {2.0f, 0.6f, 0.3f, 0.05f, 0.0f, 0.0f};
-    const std::vector<float> u_ref = ref.compute(x);
-    const std::vector<float> u1 = one.compute(x);
-    const std::vector<float> u2 = two.compute(x);
-    CHECK(same_bits(one.diagnostics().risk, two.diagnostics().risk));
-    CHECK(same_bits(u1, u2));
-    check_close_to_scalar(name + " at the regime switch", one.diagnostics(), ref.diagnostics(), u1,
-                          u_ref);
   }
 }
 
