@@ -107,6 +107,11 @@ FusedCpuSource generate_fused_cpu_source(const ControllerConfig& c, bool fuse_no
   s += "#line 1 \"ramppi generated lane kernels\"\n";
   s += fmt::format("constexpr int NX = {}, NU = {};\n", nx, nu);
   s += "static_assert(ramppi::kLanes <= ramppi::kFusedMaxLanes, \"lane width\");\n";
+  // The random draws of kDrawSteps steps at a time, before those steps: they do not depend on
+  // the state, so the draws of consecutive steps (Philox rounds, Box-Muller's log and sine
+  // polynomials: long dependent chains) are close together in the instruction stream and run
+  // side by side; drawn inside each step they wait behind its dynamics. The same draws.
+  s += "constexpr int kDrawSteps = 8;\n";
   s += R"(namespace {
 using ramppi::LaneF;
 inline LaneF load_lanes(const float* p, int stride, int n) {
@@ -160,7 +165,7 @@ inline void store_strided(LaneF v, float* p, int stride, int n) {
       "  const ramppi::CostContext& ctx = *a->ctx;\n"
       "  LaneF x[NX], xn[NX], u[NU];\n"
       "  for (int j = 0; j < NX; ++j) x[j] = ctx.x0[j];\n"
-      "  LaneF cost = 0.f, eps[NU], z[NU];\n"
+      "  LaneF cost = 0.f, eps[NU], zb[kDrawSteps][NU];\n"
       "  for (int j = 0; j < NU; ++j) eps[j] = 0.f;\n"
       "  unsigned k0, k1;\n"
       "  ramppi::lane_stream_key(a->seed, 1u /* kRngExploration */, k0, k1);\n"
@@ -168,7 +173,10 @@ inline void store_strided(LaneF v, float* p, int stride, int n) {
       "  for (int l = 0; l < ramppi::kLanes; ++l) sample[l] = static_cast<unsigned>(a->sample0 + (l < a->n ? l : a->n - 1));\n"
       "  const ramppi::LaneM centred{reinterpret_cast<ramppi::LaneVi>(sample) < a->with_mean};\n"
       "  for (int k = 0; k < a->K; ++k) {\n"
-      "    ramppi::lane_step_normals(k0, k1, a->iteration, sample, zero, static_cast<unsigned>(k), NU, z);\n"
+      "    if (k % kDrawSteps == 0)  // the next block's normals, independent of the state\n"
+      "      ramppi::lane_steps_normals(k0, k1, a->iteration, sample, zero, static_cast<unsigned>(k),\n"
+      "                                 a->K - k < kDrawSteps ? a->K - k : kDrawSteps, NU, zb[0], NU);\n"
+      "    const LaneF* z = zb[k % kDrawSteps];\n"
       "    for (int i = 0; i < NU; ++i) {\n"
       "      LaneF e = 0.f;\n"
       "      for (int j = 0; j <= i; ++j) e += a->chol[i * NU + j] * z[j];\n"
@@ -196,8 +204,15 @@ inline void store_strided(LaneF v, float* p, int stride, int n) {
   if (risk) {
     s += "  const ramppi::CostContext& ctx = *a->ctx;\n"
          "  LaneF x[NX], xn[NX], u[NU], w[NX], g[NX];\n"
-         "  for (int j = 0; j < NX; ++j) { x[j] = ctx.x0[j]; g[j] = a->g[j]; }\n"
-         "  LaneF L = 0.f, peak = -__builtin_inff();\n"
+         "  for (int j = 0; j < NX; ++j) { x[j] = ctx.x0[j]; g[j] = a->g[j]; }\n";
+    if (fuse_noise)
+      s += "  // The disturbance streams' first blocks (one per 4 state components, at most 2: a\n"
+           "  // Gaussian's words) of 4 steps at a time, by lane_philox4; later blocks as drawn.\n"
+           "  constexpr int kNoiseBlocks = NX <= 4 ? 1 : 2;\n"
+           "  ramppi::LaneVu ahead[4][kNoiseBlocks][4];\n"
+           "  unsigned nk0, nk1;\n"
+           "  ramppi::lane_stream_key(a->seed, 2u /* kRngDisturbance */, nk0, nk1);\n";
+    s += "  LaneF L = 0.f, peak = -__builtin_inff();\n"
          "  ramppi::LaneVu sample, rollout;\n"
          "  ramppi::LaneVi u_offset;\n"
          "  for (int l = 0; l < ramppi::kLanes; ++l) {\n"
@@ -218,8 +233,13 @@ inline void store_strided(LaneF v, float* p, int stride, int n) {
          "    peak = ramppi::choose(peak < l, l, peak);\n";
     if (fuse_noise)
       s += fmt::format(
+          "    if (k % 4 == 0)  // the first blocks of the next 4 steps' streams, at once\n"
+          "      ramppi::lane_first_blocks4<kNoiseBlocks>(nk0, nk1, a->iteration, sample, rollout,\n"
+          "                                               static_cast<unsigned>(k), ahead);\n"
           "    ramppi::RngStream rng(a->seed, 2u /* kRngDisturbance */, a->iteration, sample, "
           "rollout, static_cast<unsigned>(k));\n"
+          "    rng.ahead = ahead[k % 4];\n"
+          "    rng.n_ahead = kNoiseBlocks;\n"
           "    {}::sample({}, rng, NX, w);\n",
           c.disturbance.noise.descriptor().device_type, param(c.disturbance.noise));
     else

@@ -92,6 +92,81 @@ inline void lane_step_normals(unsigned k0, unsigned k1, unsigned iteration, Lane
   }
 }
 
+// Philox blocks of four counters per lane at once (lane_philox of each): the four chains of
+// rounds interleaved, so that they run side by side.
+inline void lane_philox4(LaneVu c[4][4], unsigned k0, unsigned k1) {
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      k0 += 0x9E3779B9u;
+      k1 += 0xBB67AE85u;
+    }
+#pragma GCC unroll 4
+    for (int t = 0; t < 4; ++t) {
+      LaneVu hi0, lo0, hi1, lo1;
+      lane_mulhilo(0xD2511F53u, c[t][0], hi0, lo0);
+      lane_mulhilo(0xCD9E8D57u, c[t][2], hi1, lo1);
+      const LaneVu n0 = hi1 ^ c[t][1] ^ k0, n2 = hi0 ^ c[t][3] ^ k1;
+      c[t][0] = n0;
+      c[t][1] = lo1;
+      c[t][2] = n2;
+      c[t][3] = lo0;
+    }
+  }
+}
+
+// The first B Philox blocks of the streams (purpose's key k0, k1; iteration, sample, rollout) of
+// the four steps step0 .. step0 + 3, block b of step step0 + q at out[q][b], by lane_philox4:
+// what RngStream computes for them (philox.hpp's counter layout), for RngStream::ahead.
+template <int B>
+inline void lane_first_blocks4(unsigned k0, unsigned k1, unsigned iteration, LaneVu sample,
+                               LaneVu rollout, unsigned step0, LaneVu out[4][B][4]) {
+  for (int b = 0; b < B; ++b) {
+    LaneVu c[4][4];
+    for (int q = 0; q < 4; ++q) {
+      c[q][0] = LaneVu{} + (((step0 + static_cast<unsigned>(q)) << 8) + static_cast<unsigned>(b));
+      c[q][1] = rollout;
+      c[q][2] = sample;
+      c[q][3] = LaneVu{} + iteration;
+    }
+    lane_philox4(c, k0, k1);
+    for (int q = 0; q < 4; ++q)
+      for (int j = 0; j < 4; ++j) out[q][b][j] = c[q][j];
+  }
+}
+
+// lane_step_normals of steps step0 .. step0 + nsteps - 1, step q's normals at z[q * stride];
+// where a step takes one Philox block (dim <= 4), the blocks of four steps at a time by
+// lane_philox4. The same draws.
+inline void lane_steps_normals(unsigned k0, unsigned k1, unsigned iteration, LaneVu sample,
+                               LaneVu rollout, unsigned step0, int nsteps, int dim, LaneF* z,
+                               int stride) {
+  int q = 0;
+  if (dim <= 4) {
+    for (; q + 4 <= nsteps; q += 4) {
+      LaneVu c[4][4];
+      for (int t = 0; t < 4; ++t) {
+        c[t][0] = LaneVu{} + ((step0 + static_cast<unsigned>(q + t)) << 8);
+        c[t][1] = rollout;
+        c[t][2] = sample;
+        c[t][3] = LaneVu{} + iteration;
+      }
+      lane_philox4(c, k0, k1);
+      for (int t = 0; t < 4; ++t) {
+        LaneF* zt = z + (q + t) * stride;
+        for (int h = 0; 2 * h < dim; ++h) {  // pair h: normals 2h, 2h + 1
+          LaneF a, b;
+          lane_box_muller(c[t][2 * h], c[t][2 * h + 1], &a, &b);
+          zt[2 * h] = a;
+          if (2 * h + 1 < dim) zt[2 * h + 1] = b;
+        }
+      }
+    }
+  }
+  for (; q < nsteps; ++q)
+    lane_step_normals(k0, k1, iteration, sample, rollout, step0 + static_cast<unsigned>(q), dim,
+                      z + q * stride);
+}
+
 inline LaneM all_lanes() { return {LaneVi{} - 1}; }
 // Whether every lane's condition holds.
 inline bool every_lane(LaneM m) {
@@ -128,14 +203,25 @@ struct RngStream {
     lane_stream_key(seed, purpose, k0, k1);
   }
 
+  // The stream's next n_ahead blocks, already computed (lane_philox4 of several streams at
+  // once), block b at ahead[b]; taken before any block is computed here. The same bits.
+  const LaneVu (*ahead)[4] = nullptr;
+  int n_ahead = 0;
+
   LaneVu next_u32() {
     if (diverged) return next_u32(all_lanes());
     if (pos == 4) {
-      buf[0] = LaneVu{} + c0;
-      buf[1] = c1;
-      buf[2] = c2;
-      buf[3] = LaneVu{} + c3;
-      lane_philox(buf, k0, k1);
+      if (n_ahead > 0) {
+        for (int j = 0; j < 4; ++j) buf[j] = (*ahead)[j];
+        ++ahead;
+        --n_ahead;
+      } else {
+        buf[0] = LaneVu{} + c0;
+        buf[1] = c1;
+        buf[2] = c2;
+        buf[3] = LaneVu{} + c3;
+        lane_philox(buf, k0, k1);
+      }
       c0 += 1u;
       pos = 0;
     }
@@ -144,6 +230,7 @@ struct RngStream {
   // The next word of the lanes in m (the others' positions stay; their value is unspecified).
   // The shared position copied into every lane's, from now on each lane's own.
   void diverge() {
+    n_ahead = 0;  // per-lane blocks from here on are computed per lane
     c0v = LaneVu{} + c0;
     posv = LaneVi{} + pos;
     sparev = {LaneVi{} - has_spare};

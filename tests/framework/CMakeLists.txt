@@ -11,3 +11,8 @@ endforeach()
 target_compile_definitions(test_framework PRIVATE RAMPPI_FIXTURE_DIR="${fixture_dir}")
 # test_cpu_lanes.cpp checks the CPU backend's lane helpers (framework/src/cpu_lanes.hpp) directly.
 target_include_directories(test_framework PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)
+# test_lane_random.cpp compiles the fused kernels' lane headers without AVX (8 lanes in generic
+# vectors, passed in memory; the kernels themselves are built for AVX2 or AVX-512): GCC's note
+# that such values change the ABI does not apply to functions inlined into one test.
+set_source_files_properties(test_lane_random.cpp TARGET_DIRECTORY test_framework
+  PROPERTIES COMPILE_OPTIONS -Wno-psabi)

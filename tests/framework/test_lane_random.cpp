@@ -1,0 +1,105 @@
+// The fused kernels' block forms of the random draws (framework/src/lane_random.hpp) against its
+// one-step forms, bit for bit: the normals of several steps drawn together (lane_steps_normals,
+// lane_philox4) and a stream whose first blocks were computed ahead (lane_first_blocks4,
+// RngStream::ahead), including draws beyond those blocks and masked draws after them. The
+// one-step forms are checked against the scalar RngStream through the fused kernels
+// (test_cpu_fused.cpp); here the lanes are those of this test's build (8 without AVX-512).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+// clang-format off: the order of the generated kernel source
+#include "ramppi/sdk/hd.hpp"
+#include "lane_types.hpp"
+#include "lane_random.hpp"
+// clang-format on
+
+namespace {
+
+using ramppi::LaneF;
+using ramppi::LaneVu;
+
+bool same(const LaneF& a, const LaneF& b) { return std::memcmp(&a.v, &b.v, sizeof a.v) == 0; }
+bool same(const LaneVu& a, const LaneVu& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Per-lane sample and rollout indices that differ in every lane.
+void indices(LaneVu& sample, LaneVu& rollout) {
+  for (int l = 0; l < ramppi::kLanes; ++l) {
+    sample[l] = 100u + 3u * static_cast<unsigned>(l);
+    rollout[l] = 7u * static_cast<unsigned>(l);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("lane_steps_normals draws each step's normals as lane_step_normals does") {
+  unsigned k0, k1;
+  ramppi::lane_stream_key(0x1234567890ABCDEFull, 1u, k0, k1);
+  LaneVu sample, rollout;
+  indices(sample, rollout);
+  for (int dim = 1; dim <= 6; ++dim)
+    for (int nsteps = 1; nsteps <= 11; ++nsteps) {
+      CAPTURE(dim);
+      CAPTURE(nsteps);
+      const int stride = dim + 1;  // a stride other than dim
+      std::vector<LaneF> z(static_cast<size_t>(nsteps * stride), LaneF(0.f));
+      ramppi::lane_steps_normals(k0, k1, 9u, sample, rollout, 13u, nsteps, dim, z.data(), stride);
+      for (int q = 0; q < nsteps; ++q) {
+        LaneF ref[8];
+        ramppi::lane_step_normals(k0, k1, 9u, sample, rollout, 13u + q, dim, ref);
+        for (int j = 0; j < dim; ++j) CHECK(same(z[q * stride + j], ref[j]));
+      }
+    }
+}
+
+TEST_CASE("a lane stream with its first blocks computed ahead draws the same words") {
+  const unsigned long long seed = 0xFEEDFACE12345ull;
+  unsigned k0, k1;
+  ramppi::lane_stream_key(seed, 2u, k0, k1);
+  LaneVu sample, rollout;
+  indices(sample, rollout);
+  LaneVu ahead[4][2][4];
+  ramppi::lane_first_blocks4<2>(k0, k1, 5u, sample, rollout, 20u, ahead);
+  // Lanes 0, 2, 4, ... draw in the masked draws.
+  ramppi::LaneM odd_out;
+  for (int l = 0; l < ramppi::kLanes; ++l) odd_out.v[l] = l % 2 == 0 ? -1 : 0;
+  for (int q = 0; q < 4; ++q)
+    for (const bool masked : {false, true}) {
+      CAPTURE(q);
+      CAPTURE(masked);
+      ramppi::RngStream plain(seed, 2u, 5u, sample, rollout, 20u + q);
+      ramppi::RngStream pre(seed, 2u, 5u, sample, rollout, 20u + q);
+      pre.ahead = ahead[q];
+      pre.n_ahead = 2;
+      // Three normals (6 words), then uniforms into the third block, then masked draws (the
+      // stream's per-lane positions) and more words.
+      for (int i = 0; i < 3; ++i) CHECK(same(plain.normal(), pre.normal()));
+      for (int i = 0; i < 5; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+      if (masked) {
+        CHECK(same(plain.normal(odd_out), pre.normal(odd_out)));
+        CHECK(same(plain.uniform(odd_out), pre.uniform(odd_out)));
+      }
+      for (int i = 0; i < 6; ++i) CHECK(same(plain.uniform(), pre.uniform()));
+    }
+}
+
+TEST_CASE("a stream that diverges before using its blocks computed ahead draws the same words") {
+  const unsigned long long seed = 77ull;
+  unsigned k0, k1;
+  ramppi::lane_stream_key(seed, 2u, k0, k1);
+  LaneVu sample, rollout;
+  indices(sample, rollout);
+  LaneVu ahead[4][2][4];
+  ramppi::lane_first_blocks4<2>(k0, k1, 1u, sample, rollout, 0u, ahead);
+  ramppi::LaneM first_half;
+  for (int l = 0; l < ramppi::kLanes; ++l) first_half.v[l] = l < ramppi::kLanes / 2 ? -1 : 0;
+  ramppi::RngStream plain(seed, 2u, 1u, sample, rollout, 0u);
+  ramppi::RngStream pre(seed, 2u, 1u, sample, rollout, 0u);
+  pre.ahead = ahead[0];
+  pre.n_ahead = 2;
+  // A masked draw first: the lanes' positions part before any block was taken.
+  for (int i = 0; i < 4; ++i) CHECK(same(plain.normal(first_half), pre.normal(first_half)));
+  for (int i = 0; i < 9; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+}
