@@ -10,7 +10,8 @@
 #include <cstring>
 #include <vector>
 
-// clang-format off: the order of the generated kernel source
+// In the order of the generated kernel source:
+// clang-format off
 #include "ramppi/sdk/hd.hpp"
 #include "lane_types.hpp"
 #include "lane_random.hpp"
