@@ -17,6 +17,7 @@ inline void pause() {
 
 ThreadPool::ThreadPool(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  shares_ = std::vector<Share>(static_cast<size_t>(threads));
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { work(i); });
 }
 
@@ -37,13 +38,16 @@ void ThreadPool::run(int chunks, const std::function<void(int, int)>& fn) {
   {
     std::lock_guard<std::mutex> l(m_);
     job_ = &fn;
-    chunks_ = chunks;
-    next_ = 0;
+    const int n = size();
+    for (int w = 0; w < n; ++w) {
+      shares_[w].next.store(static_cast<int>(static_cast<long long>(chunks) * w / n));
+      shares_[w].end = static_cast<int>(static_cast<long long>(chunks) * (w + 1) / n);
+    }
     busy_ = static_cast<int>(workers_.size());
     ++generation_;
   }
   cv_.notify_all();
-  run_chunks(fn, chunks, 0);
+  run_chunks(fn, 0);
   for (int i = 0; i < kSpin && busy_.load(std::memory_order_acquire) != 0; ++i) pause();
   std::unique_lock<std::mutex> l(m_);
   done_cv_.wait(l, [this] { return busy_ == 0; });
@@ -55,14 +59,19 @@ void ThreadPool::run(int chunks, const std::function<void(int, int)>& fn) {
   }
 }
 
-void ThreadPool::run_chunks(const std::function<void(int, int)>& fn, int chunks, int worker) {
-  for (int c; (c = next_.fetch_add(1)) < chunks;) {
-    try {
-      fn(c, worker);
-    } catch (...) {
-      next_.store(chunks);  // hand out no more chunks: their results would be thrown away
-      std::lock_guard<std::mutex> l(m_);
-      if (!error_) error_ = std::current_exception();
+void ThreadPool::run_chunks(const std::function<void(int, int)>& fn, int worker) {
+  const int n = size();
+  for (int i = 0; i < n; ++i) {  // its own share first, then the others' in turn
+    Share& share = shares_[(worker + i) % n];
+    for (int c; (c = share.next.fetch_add(1)) < share.end;) {
+      try {
+        fn(c, worker);
+      } catch (...) {
+        // Hand out no more chunks: their results would be thrown away.
+        for (Share& s : shares_) s.next.store(s.end);
+        std::lock_guard<std::mutex> l(m_);
+        if (!error_) error_ = std::current_exception();
+      }
     }
   }
 }
@@ -71,7 +80,6 @@ void ThreadPool::work(int worker) {
   unsigned seen = 0;
   for (;;) {
     const std::function<void(int, int)>* job;
-    int chunks;
     for (int i = 0; i < kSpin && !stop_.load(std::memory_order_acquire) &&
                     generation_.load(std::memory_order_acquire) == seen;
          ++i)
@@ -82,9 +90,8 @@ void ThreadPool::work(int worker) {
       if (stop_) return;
       seen = generation_;
       job = job_;
-      chunks = chunks_;
     }
-    run_chunks(*job, chunks, worker);
+    run_chunks(*job, worker);
     {
       std::lock_guard<std::mutex> l(m_);
       if (--busy_ == 0) done_cv_.notify_one();

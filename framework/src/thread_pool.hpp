@@ -7,6 +7,13 @@
 // exception caught. So no chunk runs once run() has returned, normally or by throwing, and the
 // caller may free what the chunks use.
 //
+// Hand-out: thread w (the caller is 0) first runs the chunks of its own share, the w-th of
+// size() equal contiguous ranges, then takes the chunks left in the others' shares. So while
+// the threads keep pace, a chunk runs on the same thread in every call and the outputs it
+// writes stay in that core's cache (handed out in turn, a chunk's outputs moved between the
+// cores each iteration: the unicycle's 1.6 MB of sampled controls took 2 threads from 1.9x to
+// 1.2x of 1); a thread that falls behind still gets help.
+//
 // Waiting: a worker, and the caller waiting for the workers, first spin for about 50 us
 // (kSpin polls with a pause) before they sleep on a condition variable, so the several short
 // parallel loops of one controller iteration do not each pay a thread wake-up (tens of us on
@@ -33,13 +40,17 @@ class ThreadPool {
 
  private:
   void work(int worker);
-  void run_chunks(const std::function<void(int, int)>& fn, int chunks, int worker);
+  void run_chunks(const std::function<void(int, int)>& fn, int worker);
   std::vector<std::thread> workers_;
   std::mutex m_;
   std::condition_variable cv_, done_cv_;
   const std::function<void(int, int)>* job_ = nullptr;
-  int chunks_ = 0;
-  std::atomic<int> next_{0};
+  // Each thread's share of the chunks: its next chunk and the end (one cache line each).
+  struct alignas(64) Share {
+    std::atomic<int> next{0};
+    int end = 0;
+  };
+  std::vector<Share> shares_;
   std::atomic<int> busy_{0};             // written under m_; read without it while spinning
   std::atomic<unsigned> generation_{0};  // likewise
   std::atomic<bool> stop_{false};
