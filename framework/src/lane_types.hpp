@@ -11,7 +11,8 @@
 //   varying condition (an `if` or `?:` on a LaneM does not compile: the plugin then runs on the
 //   per-call path), `if (ramppi::any_true(mask))` for a block computed only where a lane needs
 //   it, sinf cosf sincosf atanf tanf expf logf sqrtf fabsf fmaxf fminf
-//   floorf copysignf, clampf, ramppi::sincos_pi and sin_pi (half-turns); uniform control flow
+//   floorf copysignf, clampf, ramppi::sincos_pi and sin_pi (half-turns), ramppi::gather and
+//   gather_run (reads of shared tables at a per-lane index); uniform control flow
 //   (on Params, loop counters, k) as written.
 // sqrtf, fabsf, floorf, arithmetic and comparisons give the same bits as the scalar functions;
 // sin, cos, atan, tan, exp and log are this file's own polynomials (Cephes' single-precision
@@ -142,6 +143,63 @@ inline LaneF gather(const float* p, LaneI i) {
   LaneVf r;
   for (int l = 0; l < kLanes; ++l) r[l] = p[i.v[l]];
   return LaneF(r);
+#endif
+}
+
+// hd.hpp's gather_run: v[j] = p[i + j] for j < N (N <= 8) in each lane. With AVX2 or AVX-512,
+// each lane's 8 floats from p + i[l] by one masked load (the N first: nothing read beyond them)
+// and an 8 x 8 transpose per 8 lanes, where N gathers would each load 16 (or 8) scattered
+// floats; the same values.
+template <int N>
+inline void gather_run(const float* p, LaneI i, LaneF* v) {
+  static_assert(N >= 1 && N <= 8, "runs of 1 to 8 floats");
+#if defined(__AVX512F__) || defined(__AVX2__)
+  constexpr int kGroups = kLanes / 8;
+  __m256 c[kGroups][8];  // c[g][j]: float j of lanes 8 g .. 8 g + 7
+  for (int g = 0; g < kGroups; ++g) {
+    __m256 r[8];
+    for (int l = 0; l < 8; ++l) {
+#if defined(__AVX512VL__)
+      r[l] = _mm256_maskz_loadu_ps(static_cast<__mmask8>((1u << N) - 1u), p + i.v[8 * g + l]);
+#else
+      const __m256i m = _mm256_setr_epi32(0 < N ? -1 : 0, 1 < N ? -1 : 0, 2 < N ? -1 : 0,
+                                          3 < N ? -1 : 0, 4 < N ? -1 : 0, 5 < N ? -1 : 0,
+                                          6 < N ? -1 : 0, 7 < N ? -1 : 0);
+      r[l] = _mm256_maskload_ps(p + i.v[8 * g + l], m);
+#endif
+    }
+    // The 8 x 8 transpose: pairs, then quadruples within each 128-bit half, then the halves.
+    __m256 t[8], u[8];
+    for (int k = 0; k < 4; ++k) {
+      t[2 * k] = _mm256_unpacklo_ps(r[2 * k], r[2 * k + 1]);
+      t[2 * k + 1] = _mm256_unpackhi_ps(r[2 * k], r[2 * k + 1]);
+    }
+    for (int k = 0; k < 2; ++k) {
+      u[4 * k + 0] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0x44);
+      u[4 * k + 1] = _mm256_shuffle_ps(t[4 * k], t[4 * k + 2], 0xEE);
+      u[4 * k + 2] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0x44);
+      u[4 * k + 3] = _mm256_shuffle_ps(t[4 * k + 1], t[4 * k + 3], 0xEE);
+    }
+    for (int j = 0; j < 4; ++j) {
+      c[g][j] = _mm256_permute2f128_ps(u[j], u[j + 4], 0x20);
+      c[g][j + 4] = _mm256_permute2f128_ps(u[j], u[j + 4], 0x31);
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+#if defined(__AVX512F__)
+    v[j] = LaneF(reinterpret_cast<LaneVf>(
+        _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(c[0][j])),
+                                            _mm256_castps_pd(c[1][j]), 1))));
+#else
+    v[j] = LaneF(reinterpret_cast<LaneVf>(c[0][j]));
+#endif
+  }
+#else
+  for (int j = 0; j < N; ++j) {
+    LaneVf r;
+    for (int l = 0; l < kLanes; ++l) r[l] = p[i.v[l] + j];
+    v[j] = LaneF(r);
+  }
 #endif
 }
 

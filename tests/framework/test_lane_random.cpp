@@ -1,7 +1,8 @@
 // The fused kernels' block forms of the random draws (framework/src/lane_random.hpp) against its
 // one-step forms, bit for bit: the normals of several steps drawn together (lane_steps_normals,
 // lane_philox4) and a stream whose first blocks were computed ahead (lane_first_blocks4,
-// RngStream::ahead), including draws beyond those blocks and masked draws after them. The
+// RngStream::ahead), including draws beyond those blocks and masked draws after them; and
+// gather_run (lane_types.hpp: a run of consecutive floats per lane) against its scalar form. The
 // one-step forms are checked against the scalar RngStream through the fused kernels
 // (test_cpu_fused.cpp); here the lanes are those of this test's build (8 without AVX-512).
 #include <doctest/doctest.h>
@@ -103,4 +104,38 @@ TEST_CASE("a stream that diverges before using its blocks computed ahead draws t
   // A masked draw first: the lanes' positions part before any block was taken.
   for (int i = 0; i < 4; ++i) CHECK(same(plain.normal(first_half), pre.normal(first_half)));
   for (int i = 0; i < 9; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+}
+
+// gather_run's lane form against its scalar form and the table, for a run of N floats per lane,
+// one run ending at the table's last element (under ASan a read beyond it is an error).
+template <int N>
+void check_gather_run(const std::vector<float>& table) {
+  CAPTURE(N);
+  const int size = static_cast<int>(table.size());
+  ramppi::LaneI i;
+  for (int l = 0; l < ramppi::kLanes; ++l) i.v[l] = (7 * l) % (size - N + 1);
+  i.v[ramppi::kLanes - 1] = size - N;
+  LaneF v[N];
+  ramppi::gather_run<N>(table.data(), i, v);
+  for (int l = 0; l < ramppi::kLanes; ++l) {
+    float ref[N];
+    ramppi::gather_run<N>(table.data(), static_cast<int>(i.v[l]), ref);
+    for (int j = 0; j < N; ++j) {
+      CHECK(ref[j] == table[static_cast<size_t>(i.v[l] + j)]);
+      CHECK(v[j][l] == ref[j]);
+    }
+  }
+}
+
+TEST_CASE("gather_run reads each lane's run of floats, and nothing past it") {
+  // This build's lanes are the generic form; the AVX2 and AVX-512 forms run in the fused
+  // kernels' track queries (test_cpu_fused.cpp against the scalar path, 8 against 16 lanes).
+  std::vector<float> table(64);
+  for (size_t k = 0; k < table.size(); ++k) table[k] = 0.5f * static_cast<float>(k) - 7.f;
+  check_gather_run<1>(table);
+  check_gather_run<2>(table);
+  check_gather_run<3>(table);
+  check_gather_run<5>(table);
+  check_gather_run<6>(table);
+  check_gather_run<8>(table);
 }

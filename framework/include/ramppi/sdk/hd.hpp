@@ -54,6 +54,13 @@ RAMPPI_HD inline float read_only(const float* p) {
 #endif
 }
 RAMPPI_HD inline float gather(const float* p, int i) { return read_only(p + i); }
+// v[j] = p[i + j] for j < N (N <= 8): a run of consecutive floats at an index (the track
+// grid's two adjacent cells of one row). In the SIMD lanes, where each lane has its own i, one
+// load per lane and a transpose instead of N gathers (lane_types.hpp); the same values.
+template <int N>
+RAMPPI_HD inline void gather_run(const float* p, int i, float* v) {
+  for (int j = 0; j < N; ++j) v[j] = read_only(p + i + j);
+}
 
 constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 0.318309886183790671538f;  // 1 / pi

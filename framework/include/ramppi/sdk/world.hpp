@@ -31,7 +31,7 @@ using TrackPoint = TrackPointT<float>;
 
 // Bilinear interpolation on the grid; the progress seam at s = 0 / length is unwrapped
 // before interpolating. Outside the grid the query clamps to its edge and reports
-// the point as 1 m outside the track. Written with choose / trunc_to_int / gather (hd.hpp) so
+// the point as 1 m outside the track. Written with choose / trunc_to_int / gather_run (hd.hpp) so
 // that it also runs on lanes of positions; for T = float it is the plain scalar code.
 template <class T>
 RAMPPI_HD inline TrackPointT<T> track_query(const TrackView& t, T x, T y) {
@@ -50,20 +50,20 @@ RAMPPI_HD inline TrackPointT<T> track_query(const TrackView& t, T x, T y) {
   const T fx = cx - to_float(i);
   const T fy = cy - to_float(j);
   const auto c00 = 3 * (j * t.nx + i);
-  const auto c10 = c00 + 3;
   const auto c01 = c00 + 3 * t.nx;
-  const auto c11 = c01 + 3;
   const T w00 = (1.f - fx) * (1.f - fy), w10 = fx * (1.f - fy);
   const T w01 = (1.f - fx) * fy, w11 = fx * fy;
-  const float* g = t.grid;
-  const T e = w00 * gather(g, c00) + w10 * gather(g, c10) + w01 * gather(g, c01) +
-              w11 * gather(g, c11);
-  const T h = w00 * gather(g, c00 + 2) + w10 * gather(g, c10 + 2) + w01 * gather(g, c01 + 2) +
-              w11 * gather(g, c11 + 2);
+  // The corners (i, j), (i + 1, j) are 6 consecutive floats (e, s, h of each), as are
+  // (i, j + 1), (i + 1, j + 1).
+  T r0[6], r1[6];
+  gather_run<6>(t.grid, c00, r0);
+  gather_run<6>(t.grid, c01, r1);
+  const T e = w00 * r0[0] + w10 * r0[3] + w01 * r1[0] + w11 * r1[3];
+  const T h = w00 * r0[2] + w10 * r0[5] + w01 * r1[2] + w11 * r1[5];
   // Unwrap progress relative to the first corner so the seam does not smear.
-  const T s0 = gather(g, c00 + 1);
+  const T s0 = r0[1];
   const float half = 0.5f * t.length;
-  T ds10 = gather(g, c10 + 1) - s0, ds01 = gather(g, c01 + 1) - s0, ds11 = gather(g, c11 + 1) - s0;
+  T ds10 = r0[4] - s0, ds01 = r1[1] - s0, ds11 = r1[4] - s0;
   ds10 += choose(ds10 > half, -t.length, choose(ds10 < -half, t.length, 0.f));
   ds01 += choose(ds01 > half, -t.length, choose(ds01 < -half, t.length, 0.f));
   ds11 += choose(ds11 > half, -t.length, choose(ds11 < -half, t.length, 0.f));
