@@ -1,7 +1,7 @@
 // The fused kernels' block forms of the random draws (framework/src/lane_random.hpp) against its
 // one-step forms, bit for bit: the normals of several steps drawn together (lane_steps_normals,
 // lane_philox4) and a stream whose first blocks were computed ahead (lane_first_blocks4,
-// RngStream::ahead), including draws beyond those blocks and masked draws after them; and
+// RngStream::ahead), with draws beyond those blocks and masked draws before and after them; and
 // gather_run (lane_types.hpp: a run of consecutive floats per lane) against its scalar form. The
 // one-step forms are checked against the scalar RngStream through the fused kernels
 // (test_cpu_fused.cpp); here the lanes are those of this test's build (8 without AVX-512).
@@ -56,54 +56,63 @@ TEST_CASE("lane_steps_normals draws each step's normals as lane_step_normals doe
     }
 }
 
-TEST_CASE("a lane stream with its first blocks computed ahead draws the same words") {
-  const unsigned long long seed = 0xFEEDFACE12345ull;
-  unsigned k0, k1;
-  ramppi::lane_stream_key(seed, 2u, k0, k1);
+// Two lane streams of (kSeed, kRngDisturbance, iteration 5, the lanes' samples and rollouts,
+// step 20 + q): plain(q) computes its blocks as it draws, pre(q) takes its first two from the
+// blocks that lane_first_blocks4 computed for steps 20 .. 23.
+struct AheadStreams {
+  static constexpr unsigned long long kSeed = 0xFEEDFACE12345ull;
   LaneVu sample, rollout;
-  indices(sample, rollout);
   LaneVu ahead[4][2][4];
-  ramppi::lane_first_blocks4<2>(k0, k1, 5u, sample, rollout, 20u, ahead);
-  // Lanes 0, 2, 4, ... draw in the masked draws.
-  ramppi::LaneM odd_out;
-  for (int l = 0; l < ramppi::kLanes; ++l) odd_out.v[l] = l % 2 == 0 ? -1 : 0;
-  for (int q = 0; q < 4; ++q)
-    for (const bool masked : {false, true}) {
-      CAPTURE(q);
-      CAPTURE(masked);
-      ramppi::RngStream plain(seed, 2u, 5u, sample, rollout, 20u + q);
-      ramppi::RngStream pre(seed, 2u, 5u, sample, rollout, 20u + q);
-      pre.ahead = ahead[q];
-      pre.n_ahead = 2;
-      // Three normals (6 words), then uniforms into the third block, then masked draws (the
-      // stream's per-lane positions) and more words.
-      for (int i = 0; i < 3; ++i) CHECK(same(plain.normal(), pre.normal()));
-      for (int i = 0; i < 5; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
-      if (masked) {
-        CHECK(same(plain.normal(odd_out), pre.normal(odd_out)));
-        CHECK(same(plain.uniform(odd_out), pre.uniform(odd_out)));
-      }
-      for (int i = 0; i < 6; ++i) CHECK(same(plain.uniform(), pre.uniform()));
-    }
+  AheadStreams() {
+    indices(sample, rollout);
+    unsigned k0, k1;
+    ramppi::lane_stream_key(kSeed, 2u, k0, k1);
+    ramppi::lane_first_blocks4<2>(k0, k1, 5u, sample, rollout, 20u, ahead);
+  }
+  ramppi::RngStream plain(int q) const {
+    return ramppi::RngStream(kSeed, 2u, 5u, sample, rollout, 20u + static_cast<unsigned>(q));
+  }
+  ramppi::RngStream pre(int q) const {
+    ramppi::RngStream s = plain(q);
+    s.ahead = ahead[q];
+    s.n_ahead = 2;
+    return s;
+  }
+};
+
+ramppi::LaneM lanes_where(bool (*holds)(int)) {
+  ramppi::LaneM m;
+  for (int l = 0; l < ramppi::kLanes; ++l) m.v[l] = holds(l) ? -1 : 0;
+  return m;
 }
 
-TEST_CASE("a stream that diverges before using its blocks computed ahead draws the same words") {
-  const unsigned long long seed = 77ull;
-  unsigned k0, k1;
-  ramppi::lane_stream_key(seed, 2u, k0, k1);
-  LaneVu sample, rollout;
-  indices(sample, rollout);
-  LaneVu ahead[4][2][4];
-  ramppi::lane_first_blocks4<2>(k0, k1, 1u, sample, rollout, 0u, ahead);
-  ramppi::LaneM first_half;
-  for (int l = 0; l < ramppi::kLanes; ++l) first_half.v[l] = l < ramppi::kLanes / 2 ? -1 : 0;
-  ramppi::RngStream plain(seed, 2u, 1u, sample, rollout, 0u);
-  ramppi::RngStream pre(seed, 2u, 1u, sample, rollout, 0u);
-  pre.ahead = ahead[0];
-  pre.n_ahead = 2;
-  // A masked draw first: the lanes' positions part before any block was taken.
-  for (int i = 0; i < 4; ++i) CHECK(same(plain.normal(first_half), pre.normal(first_half)));
-  for (int i = 0; i < 9; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+TEST_CASE("a lane stream with its first blocks computed ahead draws the same words") {
+  const AheadStreams streams;
+  const ramppi::LaneM even = lanes_where([](int l) { return l % 2 == 0; });
+  const ramppi::LaneM first_half = lanes_where([](int l) { return l < ramppi::kLanes / 2; });
+  SUBCASE("three normals (6 words), words into the third block, masked draws, more words") {
+    for (int q = 0; q < 4; ++q)
+      for (const bool masked : {false, true}) {
+        CAPTURE(q);
+        CAPTURE(masked);
+        ramppi::RngStream plain = streams.plain(q), pre = streams.pre(q);
+        for (int i = 0; i < 3; ++i) CHECK(same(plain.normal(), pre.normal()));
+        for (int i = 0; i < 5; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+        if (masked) {  // the stream's per-lane positions from here on
+          CHECK(same(plain.normal(even), pre.normal(even)));
+          CHECK(same(plain.uniform(even), pre.uniform(even)));
+        }
+        for (int i = 0; i < 6; ++i) CHECK(same(plain.uniform(), pre.uniform()));
+      }
+  }
+  SUBCASE("a masked draw first: the lanes' positions part before any block is taken") {
+    for (int q = 0; q < 4; ++q) {
+      CAPTURE(q);
+      ramppi::RngStream plain = streams.plain(q), pre = streams.pre(q);
+      for (int i = 0; i < 4; ++i) CHECK(same(plain.normal(first_half), pre.normal(first_half)));
+      for (int i = 0; i < 9; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
+    }
+  }
 }
 
 // gather_run's lane form against its scalar form and the table, for a run of N floats per lane,
