@@ -11,8 +11,9 @@
 // size() equal contiguous ranges, then takes the chunks left in the others' shares. So while
 // the threads keep pace, a chunk runs on the same thread in every call and the outputs it
 // writes stay in that core's cache (handed out in turn, a chunk's outputs moved between the
-// cores each iteration: the unicycle's 1.6 MB of sampled controls took 2 threads from 1.9x to
-// 1.2x of 1); a thread that falls behind still gets help.
+// cores each iteration: with the unicycle's 1.6 MB of sampled controls 2 threads gave 1.2x of
+// 1 instead of 1.9x where the host placed the two vCPUs far apart; docs/benchmarks.md); a
+// thread that falls behind still gets help.
 //
 // Waiting: a worker, and the caller waiting for the workers, first spin for about 50 us
 // (kSpin polls with a pause) before they sleep on a condition variable, so the several short
