@@ -25,6 +25,12 @@ using ramppi::LaneVu;
 
 bool same(const LaneF& a, const LaneF& b) { return std::memcmp(&a.v, &b.v, sizeof a.v) == 0; }
 bool same(const LaneVu& a, const LaneVu& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+// The lanes where m holds (a masked draw's other lanes are unspecified: they must not be used).
+bool same_where(const ramppi::LaneM& m, const LaneF& a, const LaneF& b) {
+  for (int l = 0; l < ramppi::kLanes; ++l)
+    if (m.v[l] != 0 && std::memcmp(&a.v[0] + l, &b.v[0] + l, sizeof(float)) != 0) return false;
+  return true;
+}
 
 // Per-lane sample and rollout indices that differ in every lane.
 void indices(LaneVu& sample, LaneVu& rollout) {
@@ -99,8 +105,8 @@ TEST_CASE("a lane stream with its first blocks computed ahead draws the same wor
         for (int i = 0; i < 3; ++i) CHECK(same(plain.normal(), pre.normal()));
         for (int i = 0; i < 5; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
         if (masked) {  // the stream's per-lane positions from here on
-          CHECK(same(plain.normal(even), pre.normal(even)));
-          CHECK(same(plain.uniform(even), pre.uniform(even)));
+          CHECK(same_where(even, plain.normal(even), pre.normal(even)));
+          CHECK(same_where(even, plain.uniform(even), pre.uniform(even)));
         }
         for (int i = 0; i < 6; ++i) CHECK(same(plain.uniform(), pre.uniform()));
       }
@@ -109,7 +115,8 @@ TEST_CASE("a lane stream with its first blocks computed ahead draws the same wor
     for (int q = 0; q < 4; ++q) {
       CAPTURE(q);
       ramppi::RngStream plain = streams.plain(q), pre = streams.pre(q);
-      for (int i = 0; i < 4; ++i) CHECK(same(plain.normal(first_half), pre.normal(first_half)));
+      for (int i = 0; i < 4; ++i)
+        CHECK(same_where(first_half, plain.normal(first_half), pre.normal(first_half)));
       for (int i = 0; i < 9; ++i) CHECK(same(plain.next_u32(), pre.next_u32()));
     }
   }
