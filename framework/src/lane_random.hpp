@@ -143,19 +143,14 @@ inline void lane_steps_normals(unsigned k0, unsigned k1, unsigned iteration, Lan
   int q = 0;
   if (dim <= 4) {
     for (; q + 4 <= nsteps; q += 4) {
-      LaneVu c[4][4];
-      for (int t = 0; t < 4; ++t) {
-        c[t][0] = LaneVu{} + ((step0 + static_cast<unsigned>(q + t)) << 8);
-        c[t][1] = rollout;
-        c[t][2] = sample;
-        c[t][3] = LaneVu{} + iteration;
-      }
-      lane_philox4(c, k0, k1);
+      LaneVu c[4][1][4];  // each step's one block
+      lane_first_blocks4<1>(k0, k1, iteration, sample, rollout, step0 + static_cast<unsigned>(q),
+                            c);
       for (int t = 0; t < 4; ++t) {
         LaneF* zt = z + (q + t) * stride;
         for (int h = 0; 2 * h < dim; ++h) {  // pair h: normals 2h, 2h + 1
           LaneF a, b;
-          lane_box_muller(c[t][2 * h], c[t][2 * h + 1], &a, &b);
+          lane_box_muller(c[t][0][2 * h], c[t][0][2 * h + 1], &a, &b);
           zt[2 * h] = a;
           if (2 * h + 1 < dim) zt[2 * h + 1] = b;
         }
